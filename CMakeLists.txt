@@ -1,0 +1,41 @@
+# uvdose: station UV measurements -> UV dose on each part of a 3D human body.
+# Top-level build: libraries engine/ and drivers/, programs in daemon/, tests/ and bench/.
+cmake_minimum_required(VERSION 3.25)
+project(uvdose VERSION 0.1.0 LANGUAGES C CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+
+option(UVDOSE_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(UVDOSE_BUILD_TESTS "Build the test suite" ON)
+option(UVDOSE_BUILD_BENCH "Build the benchmarks" OFF)
+
+add_compile_options(-Wall -Wextra)
+if(UVDOSE_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+include(GNUInstallDirs)
+find_package(PkgConfig REQUIRED)
+find_package(Threads REQUIRED)
+find_package(spdlog REQUIRED)
+find_package(fmt REQUIRED)
+find_package(nlohmann_json 3 REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(date REQUIRED)
+find_package(tomlplusplus REQUIRED)
+
+add_subdirectory(engine)
+add_subdirectory(drivers)
+add_subdirectory(daemon)
+
+if(UVDOSE_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(UVDOSE_BUILD_BENCH)
+  add_subdirectory(bench)
+endif()

@@ -1,0 +1,16 @@
+// Registration of the `uvdose` subcommands; each lives in its own cmd_*.cpp.
+#pragma once
+
+#include <CLI/CLI.hpp>
+
+#include <functional>
+
+namespace uvdose::cli {
+
+// Each register_* adds a subcommand to `app` and sets `run` to what it does when chosen;
+// the callable returns the process exit code.
+using Runner = std::function<int()>;
+
+void register_sun(CLI::App& app, Runner& run);
+
+}  // namespace uvdose::cli

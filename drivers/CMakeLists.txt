@@ -1,0 +1,1 @@
+# drivers: instrument protocols (Modbus RTU/TCP, serial line) and the simulated station.
