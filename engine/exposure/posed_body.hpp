@@ -1,0 +1,75 @@
+// A posed body ready for exposure: its mesh, the Embree scene (body, ground plane, occluders),
+// the per-vertex sky and ground view factors, and the per-minute irradiance of each vertex.
+// This header is the contract between the geometry side (meshes, mannequin, Embree, view factors)
+// and the dose side (profiles, accumulation, `uvdose expose`, the daemon).
+#pragma once
+
+#include <memory>
+#include <optional>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "engine/common/result.hpp"
+#include "engine/geometry/mesh.hpp"
+#include "engine/sky/components.hpp"
+
+namespace uvdose::exposure {
+
+// Frames: world x east, y north, z up. A body faces +y at bearing 0; at bearing b (degrees
+// clockwise from north) it is turned about the vertical axis through its origin so that it faces b.
+struct SunGeometry {
+  double zenith_deg = 0;   // refracted topocentric zenith from SPA
+  double azimuth_deg = 0;  // from north, eastward
+};
+
+// Geometry that shades the body. Hats move with the head (body frame); a parasol or wall stays
+// put in the world (world frame), so turning the body then changes what it sees.
+struct Occluder {
+  enum class Kind { cap, wide_brim_hat, parasol, wall, mesh_file };
+  Kind kind = Kind::cap;
+  double brim_width_m = 0.07;       // cap visor length or hat brim width
+  double radius_m = 1.0;            // parasol canopy radius
+  double height_m = 2.0;            // parasol canopy height or wall height
+  double distance_m = 1.0;          // wall or parasol centre distance from the body's origin
+  double bearing_deg = 0;           // wall or parasol direction from the body, clockwise from north
+  double width_m = 10.0;            // wall width
+  std::string mesh_path;            // mesh_file: a mesh in world coordinates (m, Z up)
+};
+
+struct VisibilityOptions {
+  int directions = 256;        // cosine-weighted directions per vertex for F_sky and F_gnd
+  int threads = 0;             // 0: all hardware threads; 1 must work
+  std::string cache_dir;       // empty: no on-disk cache of view factors
+};
+
+// Per-vertex erythemal irradiance of one minute, W/m2, kept by component (the paper's split).
+struct VertexIrradiance {
+  std::vector<double> direct_wm2, diffuse_wm2, reflected_wm2;
+  void resize(std::size_t n) {
+    direct_wm2.assign(n, 0.0);
+    diffuse_wm2.assign(n, 0.0);
+    reflected_wm2.assign(n, 0.0);
+  }
+};
+
+class PosedBody {
+ public:
+  // Builds the scene and computes (or loads from the cache) F_sky and F_gnd for every vertex.
+  static Result<std::shared_ptr<const PosedBody>> build(geometry::Mesh body, std::vector<Occluder> occluders,
+                                                        const VisibilityOptions& options);
+  virtual ~PosedBody() = default;
+
+  virtual const geometry::Mesh& mesh() const = 0;
+  // View factors at bearing 0 (equal at every bearing unless world-fixed occluders exist).
+  virtual std::span<const float> f_sky() const = 0;
+  virtual std::span<const float> f_gnd() const = 0;
+
+  // Writes into `out` (resized to the vertex count) E_b max(0, n.s) V(s), E_d F_sky and E_r F_gnd
+  // for every vertex whose `vertex_mask` entry is non-zero (all vertices when null); other
+  // vertices get 0. Casts direct rays only where E_b > 0, the sun is up and n.s > 0.
+  virtual void irradiance(const SunGeometry& sun, double bearing_deg, const sky::Components& components,
+                          const std::vector<std::uint8_t>* vertex_mask, VertexIrradiance& out) const = 0;
+};
+
+}  // namespace uvdose::exposure
