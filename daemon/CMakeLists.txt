@@ -1,12 +1,31 @@
 # daemon: the uvdose command-line tool and the uvdosed daemon.
 configure_file(version.hpp.in ${CMAKE_CURRENT_BINARY_DIR}/generated/daemon/version.hpp @ONLY)
+find_package(SQLite3 REQUIRED)
+pkg_check_modules(SYSTEMD REQUIRED IMPORTED_TARGET libsystemd)
+pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
+
+# The daemon's parts (configuration, storage, alerts, process plumbing), shared by both programs.
+add_library(uvdose_daemon STATIC
+  config/station_config.cpp
+  config/toml_reader.cpp
+  store/sqlite.cpp
+  store/store.cpp
+  alerts/program_runner.cpp
+  alerts/webhook.cpp
+  alerts/outbox_worker.cpp
+  process/instance_lock.cpp
+  process/systemd_notify.cpp
+)
+target_include_directories(uvdose_daemon PUBLIC ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/generated)
+target_link_libraries(uvdose_daemon PUBLIC uvdose_engine tomlplusplus::tomlplusplus SQLite::SQLite3
+  PkgConfig::SYSTEMD PkgConfig::HTTPLIB nlohmann_json::nlohmann_json spdlog::spdlog fmt::fmt Threads::Threads)
 
 add_library(uvdose_cli STATIC
   cli/cmd_sun.cpp
-  config/station_config.cpp
+  cli/cmd_backup.cpp
 )
 target_include_directories(uvdose_cli PUBLIC ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/generated)
-target_link_libraries(uvdose_cli PUBLIC uvdose_engine tomlplusplus::tomlplusplus CLI11::CLI11 nlohmann_json::nlohmann_json spdlog::spdlog fmt::fmt)
+target_link_libraries(uvdose_cli PUBLIC uvdose_daemon uvdose_engine CLI11::CLI11 nlohmann_json::nlohmann_json spdlog::spdlog fmt::fmt)
 
 add_executable(uvdose cli/main.cpp)
 target_link_libraries(uvdose PRIVATE uvdose_cli)

@@ -16,3 +16,14 @@ add_test(NAME cli.sun COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/sun_cli_test.sh $<
          ${PROJECT_SOURCE_DIR})
 add_test(NAME cli.uvdosed_version COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/uvdosed_version_test.sh
          $<TARGET_FILE:uvdosed>)
+
+# --- daemon: storage, alerts delivery, process plumbing ---
+add_executable(daemon_tests
+  daemon/store_test.cpp
+  daemon/alerts_delivery_test.cpp
+  daemon/process_test.cpp
+)
+target_link_libraries(daemon_tests PRIVATE uvdose_daemon GTest::gtest_main)
+gtest_discover_tests(daemon_tests DISCOVERY_TIMEOUT 60)
+add_test(NAME systemd.unit_verifies COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/daemon/systemd_verify_test.sh
+         ${PROJECT_SOURCE_DIR}/systemd $<TARGET_FILE:uvdosed>)

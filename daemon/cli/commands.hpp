@@ -12,5 +12,6 @@ namespace uvdose::cli {
 using Runner = std::function<int()>;
 
 void register_sun(CLI::App& app, Runner& run);
+void register_backup(CLI::App& app, Runner& run);
 
 }  // namespace uvdose::cli

@@ -1,0 +1,320 @@
+// Schema, forward migrations and the queries of the station archive.
+#include "daemon/store/store.hpp"
+
+#include <filesystem>
+
+namespace uvdose::store {
+namespace {
+
+// Forward migrations: entry k takes user_version k to k + 1. Never edit a shipped entry;
+// append a new one and bump kSchemaVersion.
+const char* const kMigrations[] = {
+    R"sql(
+CREATE TABLE raw_sample (
+  time_ms INTEGER NOT NULL, instrument TEXT NOT NULL, channel TEXT NOT NULL,
+  role TEXT NOT NULL, unit TEXT NOT NULL, value REAL, status TEXT NOT NULL, detail TEXT NOT NULL,
+  temperature_c REAL,
+  PRIMARY KEY (time_ms, instrument, channel)) WITHOUT ROWID;
+CREATE TABLE minute (
+  minute_utc INTEGER PRIMARY KEY,
+  status TEXT NOT NULL CHECK (status IN ('measured', 'interpolated', 'missing')),
+  global_wm2 REAL, diffuse_wm2 REAL, direct_normal_wm2 REAL, reflected_wm2 REAL, uvi REAL,
+  e_b_wm2 REAL NOT NULL, e_d_wm2 REAL NOT NULL, e_r_wm2 REAL NOT NULL,
+  flags INTEGER NOT NULL, sample_count INTEGER NOT NULL);
+CREATE TABLE sun (
+  minute_utc INTEGER PRIMARY KEY REFERENCES minute(minute_utc) ON DELETE CASCADE,
+  zenith_deg REAL NOT NULL, azimuth_deg REAL NOT NULL, elevation_deg REAL NOT NULL);
+CREATE TABLE daily_dose (
+  profile TEXT NOT NULL, zone TEXT NOT NULL, local_day TEXT NOT NULL,
+  direct_jm2 REAL NOT NULL, diffuse_jm2 REAL NOT NULL, reflected_jm2 REAL NOT NULL,
+  total_jm2 REAL NOT NULL, max_total_jm2 REAL NOT NULL,
+  PRIMARY KEY (profile, zone, local_day)) WITHOUT ROWID;
+CREATE TABLE engine_state (
+  profile TEXT PRIMARY KEY, local_day TEXT NOT NULL, last_minute_utc INTEGER NOT NULL, state BLOB NOT NULL);
+CREATE TABLE alert (
+  id INTEGER PRIMARY KEY, time_utc INTEGER NOT NULL, rule TEXT NOT NULL, profile TEXT NOT NULL,
+  zone TEXT NOT NULL, local_day TEXT NOT NULL, kind TEXT NOT NULL, value REAL NOT NULL,
+  threshold REAL NOT NULL, message TEXT NOT NULL, acknowledged INTEGER NOT NULL DEFAULT 0,
+  UNIQUE (rule, profile, zone, local_day));
+CREATE TABLE outbox (
+  id INTEGER PRIMARY KEY, alert_id INTEGER NOT NULL REFERENCES alert(id),
+  target TEXT NOT NULL, payload TEXT NOT NULL, idempotency_key TEXT NOT NULL UNIQUE,
+  attempts INTEGER NOT NULL DEFAULT 0, next_attempt_utc_ms INTEGER NOT NULL,
+  delivered_utc_ms INTEGER, last_error TEXT NOT NULL DEFAULT '');
+CREATE INDEX outbox_due ON outbox (delivered_utc_ms, next_attempt_utc_ms);
+)sql",
+};
+static_assert(std::size(kMigrations) == kSchemaVersion);
+
+MinuteRow read_minute(const Statement& s) {
+  MinuteRow m;
+  m.minute_utc_s = s.int64(0);
+  m.status = s.text(1);
+  m.global_wm2 = s.optional_real(2);
+  m.diffuse_wm2 = s.optional_real(3);
+  m.direct_normal_wm2 = s.optional_real(4);
+  m.reflected_wm2 = s.optional_real(5);
+  m.uvi = s.optional_real(6);
+  m.e_b_wm2 = s.real(7);
+  m.e_d_wm2 = s.real(8);
+  m.e_r_wm2 = s.real(9);
+  m.flags = static_cast<std::uint32_t>(s.int64(10));
+  m.sample_count = static_cast<int>(s.int64(11));
+  m.zenith_deg = s.is_null(12) ? 0 : s.real(12);
+  m.azimuth_deg = s.is_null(13) ? 0 : s.real(13);
+  m.elevation_deg = s.is_null(14) ? 0 : s.real(14);
+  return m;
+}
+
+DoseRow read_dose(const Statement& s) {
+  return DoseRow{s.text(0), s.text(1), s.text(2), s.real(3), s.real(4), s.real(5), s.real(6), s.real(7)};
+}
+
+constexpr const char* kMinuteColumns =
+    "m.minute_utc, m.status, m.global_wm2, m.diffuse_wm2, m.direct_normal_wm2, m.reflected_wm2, m.uvi, "
+    "m.e_b_wm2, m.e_d_wm2, m.e_r_wm2, m.flags, m.sample_count, s.zenith_deg, s.azimuth_deg, s.elevation_deg";
+
+}  // namespace
+
+Result<Store> Store::open(const std::string& path, int busy_timeout_ms) {
+  auto c = Connection::open(path, Connection::Mode::read_write_create, busy_timeout_ms);
+  if (!c) return c.error();
+  Store store(std::move(*c));
+  try {
+    auto check = store.db_.prepare("PRAGMA quick_check");
+    check.step();
+    if (std::string verdict = check.text(0); verdict != "ok")
+      return make_error("database " + path + ": quick_check failed: " + verdict);
+    const int version = store.schema_version();
+    if (version > kSchemaVersion)
+      return make_error("database " + path + ": schema version " + std::to_string(version) +
+                        " is newer than this uvdosed (" + std::to_string(kSchemaVersion) + ")");
+    store.migrate();
+  } catch (const SqliteError& e) {
+    return make_error("database " + path + ": " + e.what());
+  }
+  return store;
+}
+
+Result<Store> Store::attach(const std::string& path, int busy_timeout_ms) {
+  auto c = Connection::open(path, Connection::Mode::read_write_create, busy_timeout_ms);
+  if (!c) return c.error();
+  Store store(std::move(*c));
+  try {
+    if (int v = store.schema_version(); v != kSchemaVersion)
+      return make_error("database " + path + ": schema version " + std::to_string(v) + ", expected " +
+                        std::to_string(kSchemaVersion));
+  } catch (const SqliteError& e) {
+    return make_error("database " + path + ": " + e.what());
+  }
+  return store;
+}
+
+Result<Store> Store::open_read_only(const std::string& path, int busy_timeout_ms) {
+  auto c = Connection::open(path, Connection::Mode::read_only, busy_timeout_ms);
+  if (!c) return c.error();
+  return Store(std::move(*c));
+}
+
+int Store::schema_version() {
+  auto s = db_.prepare("PRAGMA user_version");
+  s.step();
+  return static_cast<int>(s.int64(0));
+}
+
+void Store::migrate() {
+  for (int v = schema_version(); v < kSchemaVersion; ++v) {
+    Transaction t(db_);
+    db_.exec(kMigrations[v]);
+    db_.exec("PRAGMA user_version = " + std::to_string(v + 1));
+    t.commit();
+  }
+}
+
+void Store::commit_minute(const MinuteCommit& c) {
+  Transaction t(db_);
+  const MinuteRow& m = c.minute;
+  // INSERT (not REPLACE): a minute already stored is a bug upstream, never a second count.
+  db_.prepare(
+         "INSERT INTO minute (minute_utc, status, global_wm2, diffuse_wm2, direct_normal_wm2, reflected_wm2, uvi, "
+         "e_b_wm2, e_d_wm2, e_r_wm2, flags, sample_count) VALUES (?,?,?,?,?,?,?,?,?,?,?,?)")
+      .bind(1, m.minute_utc_s).bind(2, m.status).bind(3, m.global_wm2).bind(4, m.diffuse_wm2)
+      .bind(5, m.direct_normal_wm2).bind(6, m.reflected_wm2).bind(7, m.uvi).bind(8, m.e_b_wm2)
+      .bind(9, m.e_d_wm2).bind(10, m.e_r_wm2).bind(11, static_cast<std::int64_t>(m.flags))
+      .bind(12, m.sample_count).run();
+  db_.prepare("INSERT INTO sun (minute_utc, zenith_deg, azimuth_deg, elevation_deg) VALUES (?,?,?,?)")
+      .bind(1, m.minute_utc_s).bind(2, m.zenith_deg).bind(3, m.azimuth_deg).bind(4, m.elevation_deg).run();
+  if (!c.raw.empty()) {
+    auto s = db_.prepare(
+        "INSERT OR REPLACE INTO raw_sample (time_ms, instrument, channel, role, unit, value, status, detail, "
+        "temperature_c) VALUES (?,?,?,?,?,?,?,?,?)");
+    for (const auto& r : c.raw) {
+      s.bind(1, r.time_ms).bind(2, r.instrument).bind(3, r.channel).bind(4, r.role).bind(5, r.unit)
+          .bind(6, r.value).bind(7, r.status).bind(8, r.detail).bind(9, r.temperature_c).run();
+    }
+  }
+  if (!c.doses.empty()) {
+    auto s = db_.prepare(
+        "INSERT INTO daily_dose (profile, zone, local_day, direct_jm2, diffuse_jm2, reflected_jm2, total_jm2, "
+        "max_total_jm2) VALUES (?,?,?,?,?,?,?,?) ON CONFLICT (profile, zone, local_day) DO UPDATE SET "
+        "direct_jm2 = excluded.direct_jm2, diffuse_jm2 = excluded.diffuse_jm2, "
+        "reflected_jm2 = excluded.reflected_jm2, total_jm2 = excluded.total_jm2, "
+        "max_total_jm2 = excluded.max_total_jm2");
+    for (const auto& d : c.doses) {
+      s.bind(1, d.profile).bind(2, d.zone).bind(3, d.local_day).bind(4, d.direct_jm2).bind(5, d.diffuse_jm2)
+          .bind(6, d.reflected_jm2).bind(7, d.total_jm2).bind(8, d.max_total_jm2).run();
+    }
+  }
+  if (!c.states.empty()) {
+    auto s = db_.prepare(
+        "INSERT INTO engine_state (profile, local_day, last_minute_utc, state) VALUES (?,?,?,?) "
+        "ON CONFLICT (profile) DO UPDATE SET local_day = excluded.local_day, "
+        "last_minute_utc = excluded.last_minute_utc, state = excluded.state");
+    for (const auto& st : c.states) {
+      s.bind(1, st.profile).bind(2, st.local_day).bind(3, st.last_minute_utc_s)
+          .bind(4, std::span<const std::byte>(st.blob)).run();
+    }
+  }
+  t.commit();
+}
+
+std::optional<std::int64_t> Store::last_minute_utc_s() {
+  auto s = db_.prepare("SELECT max(minute_utc) FROM minute");
+  s.step();
+  if (s.is_null(0)) return std::nullopt;
+  return s.int64(0);
+}
+
+bool Store::has_minute(std::int64_t minute_utc_s) {
+  auto s = db_.prepare("SELECT 1 FROM minute WHERE minute_utc = ?");
+  s.bind(1, minute_utc_s);
+  return s.step();
+}
+
+std::vector<StateRow> Store::load_states() {
+  std::vector<StateRow> out;
+  auto s = db_.prepare("SELECT profile, local_day, last_minute_utc, state FROM engine_state ORDER BY profile");
+  while (s.step()) out.push_back(StateRow{s.text(0), s.text(1), s.int64(2), s.blob(3)});
+  return out;
+}
+
+std::vector<MinuteRow> Store::minutes(std::int64_t from_utc_s, std::int64_t to_utc_s, int limit, int offset) {
+  std::vector<MinuteRow> out;
+  auto s = db_.prepare(std::string("SELECT ") + kMinuteColumns +
+                       " FROM minute m LEFT JOIN sun s USING (minute_utc) WHERE m.minute_utc >= ? AND "
+                       "m.minute_utc < ? ORDER BY m.minute_utc LIMIT ? OFFSET ?");
+  s.bind(1, from_utc_s).bind(2, to_utc_s).bind(3, limit).bind(4, offset);
+  while (s.step()) out.push_back(read_minute(s));
+  return out;
+}
+
+std::vector<DoseRow> Store::doses(const std::string& local_day) { return doses_range(local_day, local_day); }
+
+std::vector<DoseRow> Store::doses_range(const std::string& from_day, const std::string& to_day) {
+  std::vector<DoseRow> out;
+  auto s = db_.prepare(
+      "SELECT profile, zone, local_day, direct_jm2, diffuse_jm2, reflected_jm2, total_jm2, max_total_jm2 "
+      "FROM daily_dose WHERE local_day >= ? AND local_day <= ? ORDER BY local_day, profile, zone");
+  s.bind(1, from_day).bind(2, to_day);
+  while (s.step()) out.push_back(read_dose(s));
+  return out;
+}
+
+std::optional<std::int64_t> Store::insert_alert(const AlertRow& a) {
+  auto s = db_.prepare(
+      "INSERT INTO alert (time_utc, rule, profile, zone, local_day, kind, value, threshold, message) "
+      "VALUES (?,?,?,?,?,?,?,?,?) ON CONFLICT (rule, profile, zone, local_day) DO NOTHING");
+  s.bind(1, a.time_utc_s).bind(2, a.rule).bind(3, a.profile).bind(4, a.zone).bind(5, a.local_day)
+      .bind(6, a.kind).bind(7, a.value).bind(8, a.threshold).bind(9, a.message).run();
+  if (db_.changes() == 0) return std::nullopt;
+  return db_.last_insert_rowid();
+}
+
+bool Store::alert_exists(const std::string& rule, const std::string& profile, const std::string& zone,
+                         const std::string& local_day) {
+  auto s = db_.prepare("SELECT 1 FROM alert WHERE rule = ? AND profile = ? AND zone = ? AND local_day = ?");
+  s.bind(1, rule).bind(2, profile).bind(3, zone).bind(4, local_day);
+  return s.step();
+}
+
+std::vector<AlertRow> Store::alerts(int limit, bool only_unacknowledged) {
+  std::vector<AlertRow> out;
+  auto s = db_.prepare(std::string("SELECT id, time_utc, rule, profile, zone, local_day, kind, message, value, "
+                                   "threshold, acknowledged FROM alert ") +
+                       (only_unacknowledged ? "WHERE acknowledged = 0 " : "") + "ORDER BY id DESC LIMIT ?");
+  s.bind(1, limit);
+  while (s.step()) {
+    out.push_back(AlertRow{s.int64(0), s.int64(1), s.text(2), s.text(3), s.text(4), s.text(5), s.text(6),
+                           s.text(7), s.real(8), s.real(9), s.int64(10) != 0});
+  }
+  return out;
+}
+
+bool Store::acknowledge_alert(std::int64_t id) {
+  db_.prepare("UPDATE alert SET acknowledged = 1 WHERE id = ?").bind(1, id).run();
+  return db_.changes() > 0;
+}
+
+void Store::enqueue_notification(const OutboxRow& r) {
+  db_.prepare(
+         "INSERT INTO outbox (alert_id, target, payload, idempotency_key, next_attempt_utc_ms) VALUES (?,?,?,?,?) "
+         "ON CONFLICT (idempotency_key) DO NOTHING")
+      .bind(1, r.alert_id).bind(2, r.target).bind(3, r.payload).bind(4, r.idempotency_key)
+      .bind(5, r.next_attempt_utc_ms).run();
+}
+
+std::vector<OutboxRow> Store::due_notifications(std::int64_t now_utc_ms, int limit) {
+  std::vector<OutboxRow> out;
+  auto s = db_.prepare(
+      "SELECT id, alert_id, target, payload, idempotency_key, attempts, next_attempt_utc_ms, last_error FROM outbox "
+      "WHERE delivered_utc_ms IS NULL AND next_attempt_utc_ms <= ? ORDER BY id LIMIT ?");
+  s.bind(1, now_utc_ms).bind(2, limit);
+  while (s.step()) {
+    OutboxRow r;
+    r.id = s.int64(0);
+    r.alert_id = s.int64(1);
+    r.target = s.text(2);
+    r.payload = s.text(3);
+    r.idempotency_key = s.text(4);
+    r.attempts = static_cast<int>(s.int64(5));
+    r.next_attempt_utc_ms = s.int64(6);
+    r.last_error = s.text(7);
+    out.push_back(std::move(r));
+  }
+  return out;
+}
+
+void Store::mark_delivered(std::int64_t id, std::int64_t now_utc_ms) {
+  db_.prepare("UPDATE outbox SET delivered_utc_ms = ?, attempts = attempts + 1 WHERE id = ?")
+      .bind(1, now_utc_ms).bind(2, id).run();
+}
+
+void Store::mark_failed(std::int64_t id, int attempts, std::int64_t next_attempt_utc_ms, const std::string& error) {
+  db_.prepare("UPDATE outbox SET attempts = ?, next_attempt_utc_ms = ?, last_error = ? WHERE id = ?")
+      .bind(1, attempts).bind(2, next_attempt_utc_ms).bind(3, error).bind(4, id).run();
+}
+
+std::int64_t Store::pending_notifications() {
+  auto s = db_.prepare("SELECT count(*) FROM outbox WHERE delivered_utc_ms IS NULL");
+  s.step();
+  return s.int64(0);
+}
+
+void Store::apply_retention(const RetentionPolicy& p, std::int64_t now_utc_s) {
+  Transaction t(db_);
+  if (p.raw_days > 0)
+    db_.prepare("DELETE FROM raw_sample WHERE time_ms < ?").bind(1, (now_utc_s - p.raw_days * std::int64_t{86400}) * 1000).run();
+  if (p.minute_days > 0)
+    db_.prepare("DELETE FROM minute WHERE minute_utc < ?").bind(1, now_utc_s - p.minute_days * std::int64_t{86400}).run();
+  if (p.outbox_days > 0)
+    db_.prepare("DELETE FROM outbox WHERE delivered_utc_ms IS NOT NULL AND delivered_utc_ms < ?")
+        .bind(1, (now_utc_s - p.outbox_days * std::int64_t{86400}) * 1000).run();
+  t.commit();
+}
+
+void Store::backup_to(const std::string& path) {
+  if (std::filesystem::exists(path)) throw SqliteError("backup target " + path + " already exists", SQLITE_CANTOPEN);
+  db_.prepare("VACUUM INTO ?").bind(1, path).run();
+}
+
+}  // namespace uvdose::store

@@ -1,0 +1,120 @@
+// The station archive in SQLite: schema and migrations, the one transaction per minute, engine
+// state checkpoints, daily doses, alerts and the notification outbox (DESIGN.md section 6).
+#pragma once
+
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "daemon/store/sqlite.hpp"
+#include "engine/common/result.hpp"
+
+namespace uvdose::store {
+
+inline constexpr int kSchemaVersion = 1;
+
+struct MinuteRow {
+  std::int64_t minute_utc_s = 0;  // start of the UTC minute: the key of everything
+  std::string status;             // "measured", "interpolated" or "missing"
+  std::optional<double> global_wm2, diffuse_wm2, direct_normal_wm2, reflected_wm2;  // calibrated
+  std::optional<double> uvi;
+  double e_b_wm2 = 0, e_d_wm2 = 0, e_r_wm2 = 0;  // components used for the dose
+  std::uint32_t flags = 0;                        // sky::ComponentFlag bits and loop flags
+  int sample_count = 0;
+  double zenith_deg = 0, azimuth_deg = 0, elevation_deg = 0;
+};
+
+struct RawSampleRow {
+  std::int64_t time_ms = 0;
+  std::string instrument, channel, role, unit, status, detail;
+  std::optional<double> value, temperature_c;
+};
+
+struct DoseRow {
+  std::string profile, zone, local_day;  // local_day: YYYY-MM-DD in the station's zone
+  double direct_jm2 = 0, diffuse_jm2 = 0, reflected_jm2 = 0, total_jm2 = 0, max_total_jm2 = 0;
+};
+
+struct StateRow {
+  std::string profile, local_day;
+  std::int64_t last_minute_utc_s = 0;
+  std::vector<std::byte> blob;
+};
+
+// Everything one minute writes, in one transaction.
+struct MinuteCommit {
+  MinuteRow minute;
+  std::vector<RawSampleRow> raw;
+  std::vector<DoseRow> doses;
+  std::vector<StateRow> states;
+};
+
+struct AlertRow {
+  std::int64_t id = 0;
+  std::int64_t time_utc_s = 0;
+  std::string rule, profile, zone, local_day, kind, message;
+  double value = 0, threshold = 0;
+  bool acknowledged = false;
+};
+
+struct OutboxRow {
+  std::int64_t id = 0, alert_id = 0;
+  std::string target, payload, idempotency_key;
+  int attempts = 0;
+  std::int64_t next_attempt_utc_ms = 0;
+  std::optional<std::int64_t> delivered_utc_ms;
+  std::string last_error;
+};
+
+struct RetentionPolicy {
+  int raw_days = 30;     // raw samples
+  int minute_days = 0;   // minute records and sun; 0 keeps them forever
+  int outbox_days = 30;  // delivered notifications
+};
+
+class Store {
+ public:
+  // Opens (creating if needed) and migrates forward to kSchemaVersion; runs quick_check.
+  static Result<Store> open(const std::string& path, int busy_timeout_ms = 5000);
+  // A second writer's connection to a database the daemon already opened and migrated
+  // (the outbox thread): no quick_check, and the schema must be current.
+  static Result<Store> attach(const std::string& path, int busy_timeout_ms = 5000);
+  // A reader's connection (HTTP): no migrations, no writes.
+  static Result<Store> open_read_only(const std::string& path, int busy_timeout_ms = 5000);
+
+  int schema_version();
+  void commit_minute(const MinuteCommit& commit);  // throws SqliteError
+  std::optional<std::int64_t> last_minute_utc_s();
+  bool has_minute(std::int64_t minute_utc_s);
+  std::vector<StateRow> load_states();
+  std::vector<MinuteRow> minutes(std::int64_t from_utc_s, std::int64_t to_utc_s, int limit = 100000,
+                                 int offset = 0);
+  std::vector<DoseRow> doses(const std::string& local_day);
+  std::vector<DoseRow> doses_range(const std::string& from_day, const std::string& to_day);
+
+  // Alerts: insert returns nullopt when the rule already fired for that profile, zone and day.
+  std::optional<std::int64_t> insert_alert(const AlertRow& alert);
+  bool alert_exists(const std::string& rule, const std::string& profile, const std::string& zone,
+                    const std::string& local_day);
+  std::vector<AlertRow> alerts(int limit = 100, bool only_unacknowledged = false);
+  bool acknowledge_alert(std::int64_t id);
+
+  void enqueue_notification(const OutboxRow& row);
+  std::vector<OutboxRow> due_notifications(std::int64_t now_utc_ms, int limit = 50);
+  void mark_delivered(std::int64_t id, std::int64_t now_utc_ms);
+  void mark_failed(std::int64_t id, int attempts, std::int64_t next_attempt_utc_ms, const std::string& error);
+  std::int64_t pending_notifications();
+
+  void apply_retention(const RetentionPolicy& policy, std::int64_t now_utc_s);
+  void backup_to(const std::string& path);  // VACUUM INTO
+
+  Connection& connection() { return db_; }
+
+ private:
+  explicit Store(Connection db) : db_(std::move(db)) {}
+  void migrate();
+  Connection db_;
+};
+
+}  // namespace uvdose::store
