@@ -1,22 +1,217 @@
-// `uvdosed`: the station daemon. The minute loop arrives with the daemon issue; this entry point
-// already answers --version and --help.
+// `uvdosed`: the station daemon. Reads one TOML configuration, runs the minute loop on the real
+// or a virtual clock, serves readers, and talks to systemd (notify, watchdog, reload, stop).
 #include <CLI/CLI.hpp>
+#include <date/date.h>
+#include <signal.h>
+#include <spdlog/sinks/stdout_color_sinks.h>
+#include <spdlog/sinks/systemd_sink.h>
+#include <spdlog/spdlog.h>
 
+#include <filesystem>
 #include <iostream>
 #include <string>
+#include <thread>
 
+#include "daemon/config/daemon_config.hpp"
+#include "daemon/loop/minute_loop.hpp"
+#include "daemon/process/instance_lock.hpp"
+#include "daemon/process/systemd_notify.hpp"
 #include "daemon/version.hpp"
+#include "engine/exposure/mannequin_provider.hpp"
+
+namespace {
+
+using namespace uvdose;
+
+struct Options {
+  std::string config_path = "/etc/uvdose/uvdosed.toml";
+  std::string check_config;
+  std::string clock = "system";
+  double speed = 1.0;
+  std::string start;
+  std::string until;
+  std::string log = "stderr";
+  std::string database;
+};
+
+void setup_logging(const std::string& where) {
+  std::shared_ptr<spdlog::logger> logger;
+  if (where == "journal") logger = std::make_shared<spdlog::logger>("uvdosed", std::make_shared<spdlog::sinks::systemd_sink_mt>());
+  else logger = spdlog::stderr_color_mt("uvdosed");
+  spdlog::set_default_logger(logger);
+  spdlog::flush_on(spdlog::level::info);
+}
+
+int run(const Options& opt) {
+  auto config = config::load_daemon_config(opt.config_path);
+  if (!config) {
+    spdlog::error("{}", config.message());
+    return 2;
+  }
+  if (!opt.database.empty()) config->storage.database = opt.database;
+  std::filesystem::create_directories(std::filesystem::path(config->storage.database).parent_path().empty()
+                                          ? std::filesystem::path(".")
+                                          : std::filesystem::path(config->storage.database).parent_path());
+  // One daemon per database, decided before anything is written.
+  auto lock = process::InstanceLock::acquire(config->storage.database);
+  if (!lock) {
+    spdlog::error("{}", lock.message());
+    return 3;
+  }
+  auto store = store::Store::open(config->storage.database, config->storage.busy_timeout_ms);
+  if (!store) {
+    spdlog::error("{}", store.message());
+    return 2;
+  }
+
+  std::unique_ptr<drivers::Clock> clock;
+  if (opt.clock == "simulated") {
+    UtcMillis start = std::chrono::floor<std::chrono::minutes>(std::chrono::system_clock::now());
+    if (!opt.start.empty()) {
+      auto parsed = parse_iso8601(opt.start);
+      if (!parsed) {
+        spdlog::error("--start: {}", parsed.message());
+        return 2;
+      }
+      start = parsed->utc;
+    }
+    // Resume virtual time where the database stops, so a restart neither skips nor repeats minutes.
+    if (auto last = store->last_minute_utc_s()) {
+      const UtcMillis after_last{std::chrono::seconds(*last + 60)};
+      if (after_last > start) start = after_last;
+    }
+    clock = std::make_unique<drivers::SimulatedClock>(start, opt.speed);
+    spdlog::info("virtual clock from {} at {}x real time", format_iso8601(start), opt.speed);
+  } else {
+    clock = std::make_unique<drivers::SystemClock>();
+  }
+  std::optional<UtcMillis> until;
+  if (!opt.until.empty()) {
+    auto parsed = parse_iso8601(opt.until);
+    if (!parsed) {
+      spdlog::error("--until: {}", parsed.message());
+      return 2;
+    }
+    until = parsed->utc;
+  }
+
+  exposure::MannequinBodySettings body;
+  body.resolution = config->engine.resolution;
+  body.height_m = config->engine.height_m;
+  body.build = config->engine.build;
+  body.visibility.directions = config->engine.directions;
+  body.visibility.threads = config->engine.threads;
+  body.visibility.cache_dir = config->engine.cache_dir.empty()
+                                  ? (std::filesystem::path(config->storage.database).parent_path() / "cache").string()
+                                  : config->engine.cache_dir;
+  auto provider = exposure::mannequin_body_provider(body);
+  if (!provider) {
+    spdlog::error("{}", provider.message());
+    return 2;
+  }
+
+  // Signals go to one thread (sigwait) so that no handler runs inside the loop or SQLite.
+  sigset_t signals;
+  sigemptyset(&signals);
+  for (int s : {SIGTERM, SIGINT, SIGHUP}) sigaddset(&signals, s);
+  pthread_sigmask(SIG_BLOCK, &signals, nullptr);
+
+  daemon::SnapshotBox snapshots;
+  alerts::OutboxWorker outbox(config->storage.database, config->targets);
+  process::SystemdNotifier notifier;
+  daemon::MinuteLoop loop(*config, *clock, *store, *provider, snapshots, &outbox);
+  if (auto s = loop.initialize(); !s) {
+    spdlog::error("{}", s.message());
+    return 2;
+  }
+  outbox.start();
+  daemon::StopSignal stop;
+  loop.on_iteration = [&](const daemon::Snapshot& s) {
+    notifier.watchdog();
+    if (s.minute) {
+      char status[200];
+      std::snprintf(status, sizeof status, "minute %s UVI %.1f, %zu profile(s), %llu alert(s)",
+                    format_iso8601(UtcMillis(std::chrono::seconds(s.minute->minute_utc_s))).c_str(),
+                    s.minute->uvi.value_or(0.0), s.profiles.size(), static_cast<unsigned long long>(s.alerts_total));
+      notifier.status(status);
+    }
+    if (until && UtcMillis(std::chrono::seconds(s.minute->minute_utc_s + 60)) >= *until) stop.request();
+  };
+
+  const std::string config_path = opt.config_path;
+  std::thread signal_thread([&] {
+    for (;;) {
+      int sig = 0;
+      if (sigwait(&signals, &sig) != 0) continue;
+      if (sig == SIGHUP) {
+        notifier.reloading();
+        auto next = config::load_daemon_config(config_path);
+        if (!next) {
+          spdlog::error("reload rejected, keeping the running configuration: {}", next.message());
+        } else {
+          next->storage.database = config->storage.database;  // the database never moves under a running daemon
+          loop.request_reload(std::move(*next));
+          spdlog::info("reload requested: applied at the next minute");
+        }
+        notifier.ready("reloaded");
+        continue;
+      }
+      spdlog::info("signal {}: finishing the minute in flight", sig);
+      stop.request();
+      return;
+    }
+  });
+
+  notifier.ready("running");
+  spdlog::info("uvdosed {} running: station {}, database {}", kVersion, config->station.name, config->storage.database);
+  loop.run(stop);
+  notifier.stopping();
+  outbox.stop();
+  if (signal_thread.joinable()) {
+    // Wake the signal thread if it is still waiting (stop came from --until).
+    pthread_kill(signal_thread.native_handle(), SIGTERM);
+    signal_thread.join();
+  }
+  spdlog::info("uvdosed stopped");
+  return 0;
+}
+
+}  // namespace
 
 int main(int argc, char** argv) {
   CLI::App app{"uvdosed: real-time UV body dose daemon for a meteorological station"};
   app.set_version_flag("--version", std::string("uvdosed ") + uvdose::kVersion);
-  std::string config_path = "/etc/uvdose/uvdosed.toml";
-  app.add_option("--config", config_path, "configuration file (TOML)");
+  Options opt;
+  app.add_option("--config", opt.config_path, "configuration file (TOML)");
+  app.add_option("--check-config", opt.check_config, "validate this configuration file and exit");
+  app.add_option("--clock", opt.clock, "system or simulated (virtual time for tests and demos)")
+      ->check(CLI::IsMember({"system", "simulated"}));
+  app.add_option("--speed", opt.speed, "virtual seconds per real second (with --clock simulated)")
+      ->check(CLI::Range(0.001, 1e6));
+  app.add_option("--start", opt.start, "virtual start instant, ISO 8601 (with --clock simulated)");
+  app.add_option("--until", opt.until, "stop after the minute reaching this instant, ISO 8601");
+  app.add_option("--database", opt.database, "override storage.database");
+  app.add_option("--log", opt.log, "stderr or journal")->check(CLI::IsMember({"stderr", "journal"}));
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
     return app.exit(e);
   }
-  std::cerr << "uvdosed: the minute loop is not part of this build yet; see --help\n";
-  return 1;
+  if (!opt.check_config.empty()) {
+    auto config = uvdose::config::load_daemon_config(opt.check_config);
+    if (!config) {
+      std::cerr << config.message() << "\n";
+      return 2;
+    }
+    std::cout << opt.check_config << ": configuration OK (" << config->instruments.size() << " instrument(s), "
+              << config->profiles.size() << " profile(s), " << config->alerts.size() << " alert rule(s))\n";
+    return 0;
+  }
+  setup_logging(opt.log);
+  try {
+    return run(opt);
+  } catch (const std::exception& e) {
+    spdlog::critical("uvdosed: {}", e.what());
+    return 1;
+  }
 }

@@ -19,7 +19,7 @@ CREATE TABLE minute (
   minute_utc INTEGER PRIMARY KEY,
   status TEXT NOT NULL CHECK (status IN ('measured', 'interpolated', 'missing')),
   global_wm2 REAL, diffuse_wm2 REAL, direct_normal_wm2 REAL, reflected_wm2 REAL, uvi REAL,
-  e_b_wm2 REAL NOT NULL, e_d_wm2 REAL NOT NULL, e_r_wm2 REAL NOT NULL,
+  e_b_wm2 REAL NOT NULL, e_d_wm2 REAL NOT NULL, e_r_wm2 REAL NOT NULL, e_g_wm2 REAL NOT NULL,
   flags INTEGER NOT NULL, sample_count INTEGER NOT NULL);
 CREATE TABLE sun (
   minute_utc INTEGER PRIMARY KEY REFERENCES minute(minute_utc) ON DELETE CASCADE,
@@ -58,11 +58,12 @@ MinuteRow read_minute(const Statement& s) {
   m.e_b_wm2 = s.real(7);
   m.e_d_wm2 = s.real(8);
   m.e_r_wm2 = s.real(9);
-  m.flags = static_cast<std::uint32_t>(s.int64(10));
-  m.sample_count = static_cast<int>(s.int64(11));
-  m.zenith_deg = s.is_null(12) ? 0 : s.real(12);
-  m.azimuth_deg = s.is_null(13) ? 0 : s.real(13);
-  m.elevation_deg = s.is_null(14) ? 0 : s.real(14);
+  m.e_g_wm2 = s.real(10);
+  m.flags = static_cast<std::uint32_t>(s.int64(11));
+  m.sample_count = static_cast<int>(s.int64(12));
+  m.zenith_deg = s.is_null(13) ? 0 : s.real(13);
+  m.azimuth_deg = s.is_null(14) ? 0 : s.real(14);
+  m.elevation_deg = s.is_null(15) ? 0 : s.real(15);
   return m;
 }
 
@@ -72,7 +73,7 @@ DoseRow read_dose(const Statement& s) {
 
 constexpr const char* kMinuteColumns =
     "m.minute_utc, m.status, m.global_wm2, m.diffuse_wm2, m.direct_normal_wm2, m.reflected_wm2, m.uvi, "
-    "m.e_b_wm2, m.e_d_wm2, m.e_r_wm2, m.flags, m.sample_count, s.zenith_deg, s.azimuth_deg, s.elevation_deg";
+    "m.e_b_wm2, m.e_d_wm2, m.e_r_wm2, m.e_g_wm2, m.flags, m.sample_count, s.zenith_deg, s.azimuth_deg, s.elevation_deg";
 
 }  // namespace
 
@@ -137,11 +138,11 @@ void Store::commit_minute(const MinuteCommit& c) {
   // INSERT (not REPLACE): a minute already stored is a bug upstream, never a second count.
   db_.prepare(
          "INSERT INTO minute (minute_utc, status, global_wm2, diffuse_wm2, direct_normal_wm2, reflected_wm2, uvi, "
-         "e_b_wm2, e_d_wm2, e_r_wm2, flags, sample_count) VALUES (?,?,?,?,?,?,?,?,?,?,?,?)")
+         "e_b_wm2, e_d_wm2, e_r_wm2, e_g_wm2, flags, sample_count) VALUES (?,?,?,?,?,?,?,?,?,?,?,?,?)")
       .bind(1, m.minute_utc_s).bind(2, m.status).bind(3, m.global_wm2).bind(4, m.diffuse_wm2)
       .bind(5, m.direct_normal_wm2).bind(6, m.reflected_wm2).bind(7, m.uvi).bind(8, m.e_b_wm2)
-      .bind(9, m.e_d_wm2).bind(10, m.e_r_wm2).bind(11, static_cast<std::int64_t>(m.flags))
-      .bind(12, m.sample_count).run();
+      .bind(9, m.e_d_wm2).bind(10, m.e_r_wm2).bind(11, m.e_g_wm2).bind(12, static_cast<std::int64_t>(m.flags))
+      .bind(13, m.sample_count).run();
   db_.prepare("INSERT INTO sun (minute_utc, zenith_deg, azimuth_deg, elevation_deg) VALUES (?,?,?,?)")
       .bind(1, m.minute_utc_s).bind(2, m.zenith_deg).bind(3, m.azimuth_deg).bind(4, m.elevation_deg).run();
   if (!c.raw.empty()) {

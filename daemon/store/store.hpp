@@ -19,7 +19,7 @@ struct MinuteRow {
   std::string status;             // "measured", "interpolated" or "missing"
   std::optional<double> global_wm2, diffuse_wm2, direct_normal_wm2, reflected_wm2;  // calibrated
   std::optional<double> uvi;
-  double e_b_wm2 = 0, e_d_wm2 = 0, e_r_wm2 = 0;  // components used for the dose
+  double e_b_wm2 = 0, e_d_wm2 = 0, e_r_wm2 = 0, e_g_wm2 = 0;  // components used for the dose
   std::uint32_t flags = 0;                        // sky::ComponentFlag bits and loop flags
   int sample_count = 0;
   double zenith_deg = 0, azimuth_deg = 0, elevation_deg = 0;

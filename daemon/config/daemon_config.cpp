@@ -1,0 +1,224 @@
+// Parsing of the uvdosed configuration: each table through a strict TableReader; instruments
+// through the drivers' own parser; profiles through the engine's profile parser.
+#include "daemon/config/daemon_config.hpp"
+
+#include <filesystem>
+#include <set>
+#include <sstream>
+
+#include "daemon/config/toml_reader.hpp"
+#include "engine/common/units.hpp"
+
+namespace uvdose::config {
+namespace {
+
+namespace fs = std::filesystem;
+
+std::string resolve(const std::string& file, const std::string& path) {
+  if (path.empty() || fs::path(path).is_absolute()) return path;
+  return (fs::path(file).parent_path() / path).lexically_normal().string();
+}
+
+// Applies `fn` to every table of the array-of-tables `key` ("alert" -> [[alert]]).
+template <class Fn>
+void for_each_table(const toml::table& root, const std::string& file, const char* key, Fn&& fn) {
+  const toml::node* n = root.get(key);
+  if (!n) return;
+  const toml::array* a = n->as_array();
+  if (!a || !a->is_array_of_tables()) {
+    throw ConfigError(file + ":" + std::to_string(n->source().begin.line) + ": " + key +
+                      ": expected [[" + key + "]] tables");
+  }
+  int index = 0;
+  for (const auto& e : *a) {
+    TableReader r(*e.as_table(), file, std::string(key) + "[" + std::to_string(index) + "]");
+    fn(r, *e.as_table(), index++);
+    r.finish();
+  }
+}
+
+void parse_loop(TableReader r, LoopSettings& s) {
+  s.sample_interval_s = static_cast<int>(r.integer("sample_interval_s", s.sample_interval_s, 1, 60));
+  if (60 % s.sample_interval_s != 0) r.fail("sample_interval_s", "must divide 60 (1, 2, 3, 4, 5, 6, 10, 12, 15, 20, 30, 60)");
+  s.close_delay_ms = static_cast<int>(r.integer("close_delay_ms", s.close_delay_ms, 0, 30000));
+  s.max_interpolation_gap_min = static_cast<int>(r.integer("max_interpolation_gap_min", s.max_interpolation_gap_min, 0, 60));
+  s.max_backfill_missing_min = static_cast<int>(r.integer("max_backfill_missing_min", s.max_backfill_missing_min, 0, 525600));
+  r.finish();
+}
+
+void parse_sky(TableReader r, SkySettings& s) {
+  s.albedo = r.number("albedo", s.albedo, 0, 1);
+  s.mu_min = r.number("mu_min", s.mu_min, 0.001, 0.5);
+  s.diffuse_fraction = r.optional_number("diffuse_fraction", 0, 1);
+  r.finish();
+}
+
+void parse_engine(TableReader r, EngineSettings& s, const std::string& file) {
+  s.resolution = r.string("resolution", s.resolution);
+  s.height_m = r.number("height_m", s.height_m, 1.0, 2.3);
+  s.build = r.number("build", s.build, 0.6, 1.6);
+  s.directions = static_cast<int>(r.integer("directions", s.directions, 4, 65536));
+  s.threads = static_cast<int>(r.integer("threads", s.threads, 0, 256));
+  s.cache_dir = resolve(file, r.string("cache_dir", ""));
+  r.finish();
+}
+
+void parse_storage(TableReader r, StorageSettings& s, const std::string& file) {
+  s.database = resolve(file, r.string("database", s.database));
+  s.retention.raw_days = static_cast<int>(r.integer("retention_raw_days", s.retention.raw_days, 0, 36500));
+  s.retention.minute_days = static_cast<int>(r.integer("retention_minute_days", s.retention.minute_days, 0, 36500));
+  s.retention.outbox_days = static_cast<int>(r.integer("retention_outbox_days", s.retention.outbox_days, 0, 36500));
+  s.busy_timeout_ms = static_cast<int>(r.integer("busy_timeout_ms", s.busy_timeout_ms, 0, 600000));
+  r.finish();
+}
+
+bool is_loopback(const std::string& host) {
+  return host == "127.0.0.1" || host == "::1" || host == "localhost" || host.rfind("127.", 0) == 0;
+}
+
+void parse_http(TableReader r, HttpSettings& s, const std::string& file) {
+  s.enabled = r.boolean("enabled", s.enabled);
+  s.bind = r.string("bind", s.bind);
+  s.port = static_cast<int>(r.integer("port", s.port, 0, 65535));
+  s.token = r.string("token", s.token);
+  s.threads = static_cast<int>(r.integer("threads", s.threads, 1, 256));
+  s.static_dir = resolve(file, r.string("static_dir", ""));
+  // Anything but loopback is reachable from the network: refuse it without a token.
+  if (!is_loopback(s.bind) && s.token.size() < 16)
+    r.fail("bind", "binding " + s.bind + " requires http.token (at least 16 characters)");
+  r.finish();
+}
+
+}  // namespace
+
+double threshold_jm2(const AlertRule& rule, int skin_type) {
+  switch (rule.unit) {
+    case DoseUnit::jm2: return rule.threshold;
+    case DoseUnit::sed: return rule.threshold * units::kJm2PerSed;
+    case DoseUnit::med_fraction: return rule.threshold * units::kSkinTypeMedJm2.at(static_cast<std::size_t>(skin_type - 1));
+  }
+  return rule.threshold;
+}
+
+Result<DaemonConfig> parse_daemon_config(const toml::table& root, const std::string& file) {
+  DaemonConfig c;
+  c.file = file;
+  try {
+    static const std::set<std::string> known = {"station", "instrument", "loop", "sky",     "engine", "profile",
+                                                "alert",   "webhook",    "program", "storage", "http"};
+    for (auto&& [key, node] : root) {
+      if (!known.contains(std::string(key.str())))
+        throw ConfigError(file + ":" + std::to_string(node.source().begin.line) + ": " + std::string(key.str()) +
+                          ": unknown table");
+    }
+    auto station = parse_station(root, file);
+    if (!station) return station.error();
+    c.station = *station;
+
+    auto instruments = drivers::parse_instruments(root, file);
+    if (!instruments) return instruments.error();
+    c.instruments = std::move(*instruments);
+    std::set<std::string> names;
+    for (const auto& i : c.instruments)
+      if (!names.insert(i.name).second)
+        throw ConfigError(file + ":" + std::to_string(i.line) + ": instrument name '" + i.name + "' used twice");
+
+    auto table = [&](const char* key) -> const toml::table* {
+      const toml::node* n = root.get(key);
+      if (!n) return nullptr;
+      if (!n->is_table())
+        throw ConfigError(file + ":" + std::to_string(n->source().begin.line) + ": " + key + ": expected a [" + key + "] table");
+      return n->as_table();
+    };
+    if (auto* t = table("loop")) parse_loop(TableReader(*t, file, "loop"), c.loop);
+    if (auto* t = table("sky")) parse_sky(TableReader(*t, file, "sky"), c.sky);
+    if (auto* t = table("engine")) parse_engine(TableReader(*t, file, "engine"), c.engine, file);
+    if (auto* t = table("storage")) parse_storage(TableReader(*t, file, "storage"), c.storage, file);
+    if (auto* t = table("http")) parse_http(TableReader(*t, file, "http"), c.http, file);
+
+    for_each_table(root, file, "profile", [&](TableReader& r, const toml::table&, int) {
+      ProfileRef p;
+      p.path = resolve(file, r.required_string("file"));
+      auto loaded = profile::load_profile(p.path);
+      if (!loaded) r.fail("file", loaded.message());
+      p.profile = std::move(*loaded);
+      p.name = r.string("name", p.profile.name);
+      for (const auto& other : c.profiles)
+        if (other.name == p.name) r.fail("name", "profile name '" + p.name + "' used twice");
+      c.profiles.push_back(std::move(p));
+    });
+
+    for_each_table(root, file, "webhook", [&](TableReader& r, const toml::table&, int) {
+      alerts::WebhookTarget w;
+      w.name = r.required_string("name");
+      w.url = r.required_string("url");
+      if (auto u = alerts::parse_http_url(w.url); !u) r.fail("url", u.message());
+      w.timeout = std::chrono::milliseconds(r.integer("timeout_ms", 5000, 100, 120000));
+      if (!c.targets.webhooks.emplace(w.name, w).second) r.fail("name", "webhook '" + w.name + "' defined twice");
+    });
+    for_each_table(root, file, "program", [&](TableReader& r, const toml::table&, int) {
+      alerts::ProgramTarget p;
+      p.name = r.required_string("name");
+      p.argv = r.strings("argv");
+      if (p.argv.empty()) r.fail("argv", "expected a non-empty array: the program and its arguments");
+      p.timeout = std::chrono::milliseconds(r.integer("timeout_ms", 10000, 100, 600000));
+      if (!c.targets.programs.emplace(p.name, p).second) r.fail("name", "program '" + p.name + "' defined twice");
+    });
+
+    for_each_table(root, file, "alert", [&](TableReader& r, const toml::table& t, int) {
+      AlertRule a;
+      a.line = static_cast<int>(t.source().begin.line);
+      a.name = r.required_string("name");
+      const std::string kind = r.choice("kind", "dose", {"dose", "uvi"});
+      a.kind = kind == "uvi" ? AlertKind::uvi : AlertKind::dose;
+      if (a.kind == AlertKind::dose) {
+        a.profile = r.string("profile", "*");
+        a.zone = r.string("zone", "*");
+        const std::string unit = r.choice("unit", "sed", {"jm2", "sed", "med_fraction"});
+        a.unit = unit == "jm2" ? DoseUnit::jm2 : unit == "sed" ? DoseUnit::sed : DoseUnit::med_fraction;
+        a.threshold = r.required_number("threshold", 1e-9, 1e9);
+        if (a.profile != "*") {
+          bool found = false;
+          for (const auto& p : c.profiles) found = found || p.name == a.profile;
+          if (!found) r.fail("profile", "no [[profile]] named '" + a.profile + "'");
+        }
+      } else {
+        a.profile = "";
+        a.zone = "";
+        a.threshold = r.required_number("threshold", 0, 40);
+        a.clear_below = r.number("clear_below", a.threshold, 0, 40);
+        if (a.clear_below > a.threshold) r.fail("clear_below", "must not exceed threshold");
+      }
+      a.actions = r.strings("actions");
+      if (a.actions.empty()) a.actions = {"log"};
+      for (const auto& action : a.actions) {
+        const auto colon = action.find(':');
+        const std::string kind_of = action.substr(0, colon);
+        const std::string target = colon == std::string::npos ? "" : action.substr(colon + 1);
+        if (action == "log") continue;
+        if (kind_of == "webhook" && c.targets.webhooks.contains(target)) continue;
+        if (kind_of == "program" && c.targets.programs.contains(target)) continue;
+        r.fail("actions", "'" + action + "' is not log, webhook:<a [[webhook]] name> or program:<a [[program]] name>");
+      }
+      for (const auto& other : c.alerts)
+        if (other.name == a.name) r.fail("name", "alert '" + a.name + "' defined twice");
+      c.alerts.push_back(std::move(a));
+    });
+  } catch (const ConfigError& e) {
+    return make_error(e.what());
+  }
+  return c;
+}
+
+Result<DaemonConfig> load_daemon_config(const std::string& path) {
+  try {
+    toml::table root = toml::parse_file(path);
+    return parse_daemon_config(root, path);
+  } catch (const toml::parse_error& e) {
+    std::ostringstream s;
+    s << path << ":" << e.source().begin.line << ":" << e.source().begin.column << ": " << e.description();
+    return make_error(s.str());
+  }
+}
+
+}  // namespace uvdose::config

@@ -1,0 +1,99 @@
+// The whole uvdosed configuration (one TOML file): station, instruments, loop, sky, engine,
+// profiles, alerts and their targets, storage and HTTP. Every error names file, line and key;
+// unknown keys are errors everywhere.
+#pragma once
+
+#include <chrono>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "daemon/alerts/outbox_worker.hpp"
+#include "daemon/config/station_config.hpp"
+#include "daemon/store/store.hpp"
+#include "drivers/instrument_config.hpp"
+#include "engine/common/result.hpp"
+#include "engine/profile/profile.hpp"
+
+namespace uvdose::config {
+
+struct LoopSettings {
+  int sample_interval_s = 60;       // polls per minute = 60 / sample_interval_s; the minute is their mean
+  int close_delay_ms = 2000;        // wait after the minute ends for late samples
+  int max_interpolation_gap_min = 0;  // 0: never interpolate; else gaps up to this are filled
+  int max_backfill_missing_min = 10080;  // after downtime, at most a week of "missing" rows
+};
+
+struct SkySettings {
+  double albedo = 0.03;   // erythemal ground albedo when no reflected sensor exists
+  double mu_min = 0.05;   // low-sun limit of the E_b derivation (DESIGN.md section 3)
+  std::optional<double> diffuse_fraction;  // global-only stations
+};
+
+struct EngineSettings {
+  std::string resolution = "coarse";  // mannequin resolution (coarse, medium, standard, fine or a count)
+  double height_m = 1.75;
+  double build = 1.0;
+  int directions = 256;
+  int threads = 0;
+  std::string cache_dir;  // view-factor cache; empty: <database dir>/cache
+};
+
+struct ProfileRef {
+  std::string name;   // as the API and metrics name it
+  std::string path;   // resolved against the config file's directory
+  profile::Profile profile;
+};
+
+enum class AlertKind { dose, uvi };
+enum class DoseUnit { jm2, sed, med_fraction };
+
+struct AlertRule {
+  std::string name;
+  AlertKind kind = AlertKind::dose;
+  std::string profile = "*";  // a profile name or "*"
+  std::string zone = "*";     // a zone name or "*"
+  double threshold = 0;       // in `unit` (dose) or UVI
+  DoseUnit unit = DoseUnit::sed;
+  double clear_below = 0;     // uvi: the condition ends below this (hysteresis)
+  std::vector<std::string> actions;  // "log", "webhook:<name>", "program:<name>"
+  int line = 0;
+};
+
+struct HttpSettings {
+  bool enabled = true;
+  std::string bind = "127.0.0.1";
+  int port = 8080;
+  std::string token;    // required to bind anything but loopback, and to acknowledge alerts
+  int threads = 8;
+  std::string static_dir;  // dashboard files; empty: the installed share/uvdose/web
+};
+
+struct StorageSettings {
+  std::string database = "/var/lib/uvdose/uvdose.db";
+  store::RetentionPolicy retention;
+  int busy_timeout_ms = 5000;
+};
+
+struct DaemonConfig {
+  std::string file;
+  Station station;
+  std::vector<drivers::InstrumentConfig> instruments;
+  LoopSettings loop;
+  SkySettings sky;
+  EngineSettings engine;
+  std::vector<ProfileRef> profiles;
+  std::vector<AlertRule> alerts;
+  alerts::NotificationTargets targets;
+  StorageSettings storage;
+  HttpSettings http;
+};
+
+Result<DaemonConfig> load_daemon_config(const std::string& path);
+Result<DaemonConfig> parse_daemon_config(const toml::table& root, const std::string& file);
+
+// A dose threshold in J/m2 for a skin type (unit med_fraction uses the type's MED).
+double threshold_jm2(const AlertRule& rule, int skin_type);
+
+}  // namespace uvdose::config

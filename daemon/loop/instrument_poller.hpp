@@ -1,0 +1,64 @@
+// One thread per instrument: polls at the centre of each sampling slot of the UTC minute and
+// files the reading under its slot, so a slow or dead instrument never holds the minute loop.
+#pragma once
+
+#include <deque>
+#include <map>
+#include <memory>
+#include <mutex>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "daemon/loop/clock_wait.hpp"
+#include "drivers/reading.hpp"
+
+namespace uvdose::daemon {
+
+struct SlotReading {
+  UtcMillis slot_start;  // the sampling slot [slot_start, slot_start + interval)
+  drivers::Reading reading;
+};
+
+struct InstrumentHealth {
+  std::string name;
+  bool up = false;                                    // the last poll had at least one ok channel
+  std::optional<UtcMillis> last_ok;
+  std::map<std::string, std::uint64_t> errors_total;  // by ChannelStatus name
+  std::uint64_t polls_total = 0;
+};
+
+class InstrumentPoller {
+ public:
+  InstrumentPoller(std::unique_ptr<drivers::Instrument> instrument, drivers::Clock& clock, int sample_interval_s);
+  ~InstrumentPoller();
+  InstrumentPoller(const InstrumentPoller&) = delete;
+  InstrumentPoller& operator=(const InstrumentPoller&) = delete;
+
+  void start(UtcMillis first_slot);
+  void stop();
+  const std::string& name() const { return name_; }
+
+  // Blocks until the slot starting at `slot_start` was polled (or skipped), the real-time
+  // `deadline` passes, or stop; true when the slot is done.
+  bool wait_slot_done(UtcMillis slot_start, std::chrono::steady_clock::time_point deadline);
+  // Moves out the readings of slots in [from, to).
+  std::vector<SlotReading> take(UtcMillis from, UtcMillis to);
+  InstrumentHealth health() const;
+
+ private:
+  void run(UtcMillis first_slot);
+  std::unique_ptr<drivers::Instrument> instrument_;
+  std::string name_;
+  drivers::Clock& clock_;
+  std::chrono::milliseconds interval_;
+  StopSignal stop_;
+  mutable std::mutex mutex_;
+  std::condition_variable done_cv_;
+  std::deque<SlotReading> readings_;
+  UtcMillis done_through_{};  // every slot starting before this is finished
+  InstrumentHealth health_;
+  std::thread thread_;
+};
+
+}  // namespace uvdose::daemon

@@ -1,0 +1,103 @@
+// The minute loop of uvdosed (DESIGN.md section 1): for each UTC minute, the instruments' samples,
+// their mean, the sun, the irradiance components, every profile's dose, one SQLite transaction,
+// a new snapshot for readers, then alerts. One thread owns it and every database write.
+#pragma once
+
+#include <deque>
+#include <map>
+#include <memory>
+#include <set>
+#include <string>
+#include <vector>
+
+#include "daemon/alerts/outbox_worker.hpp"
+#include "daemon/config/daemon_config.hpp"
+#include "daemon/loop/clock_wait.hpp"
+#include "daemon/loop/instrument_poller.hpp"
+#include "daemon/loop/snapshot.hpp"
+#include "daemon/store/store.hpp"
+#include "engine/dose/accumulator.hpp"
+#include "engine/exposure/profile_exposure.hpp"
+
+namespace uvdose::daemon {
+
+// Flags the loop adds to a minute beside sky::ComponentFlag (bits 16 and up are the loop's).
+enum LoopFlag : std::uint32_t {
+  kLoopFlagInterpolated = 1u << 20,
+  kLoopFlagTemperatureOutOfBand = 1u << 21,
+  kLoopFlagInstrumentFault = 1u << 22,  // some channel of some instrument was not ok
+  kLoopFlagPartialSamples = 1u << 23,   // fewer samples than slots in the minute
+};
+
+class MinuteLoop {
+ public:
+  MinuteLoop(config::DaemonConfig config, drivers::Clock& clock, store::Store& store,
+             exposure::BodyProvider body_provider, SnapshotBox& snapshots, alerts::OutboxWorker* outbox);
+  ~MinuteLoop();
+
+  // Starts instruments, builds the profiles' bodies, restores today's accumulated doses (and
+  // replays stored minutes newer than a checkpoint). Errors name what failed.
+  Status initialize();
+  // The first minute this loop will process (after what the database already holds).
+  UtcMillis resume_minute() const { return next_minute_; }
+  // Processes minutes until `stop` is requested; finishes the minute in flight first.
+  void run(StopSignal& stop);
+  // Processes the minute starting at next_minute() with whatever samples arrived (tests).
+  void process_next_minute();
+  // Adopts a new configuration at the next minute boundary; doses are kept.
+  void request_reload(config::DaemonConfig config);
+
+  // Called after each healthy iteration (sd_notify WATCHDOG=1 and STATUS=...).
+  std::function<void(const Snapshot&)> on_iteration;
+
+ private:
+  struct ProfileRuntime {
+    config::ProfileRef ref;
+    std::unique_ptr<exposure::ProfileExposure> exposure;
+    std::unique_ptr<dose::DoseAccumulator> accumulator;
+    std::string local_day;
+    std::uint64_t saved_additions = ~0ull;
+    std::map<std::string, std::deque<double>> recent_increment_jm2;  // per zone, last minutes
+    std::map<std::string, double> last_total_jm2;
+    exposure::MinuteOutcome last_outcome;
+  };
+
+  Status start_instruments();
+  Status build_profiles(std::map<std::string, std::unique_ptr<dose::DoseAccumulator>> keep);
+  void apply_pending_reload();
+  void process_minute(UtcMillis minute);
+  void add_to_profiles(const store::MinuteRow& row, const sky::Components& c, store::MinuteCommit& commit);
+  bool commit(store::MinuteCommit commit);
+  void publish_snapshot(const store::MinuteRow& row, double loop_s);
+  void evaluate_alerts(const store::MinuteRow& row);
+  void fire_alert(const config::AlertRule& rule, const std::string& profile, const std::string& zone,
+                  const std::string& local_day, double value, double threshold, const std::string& message,
+                  const store::MinuteRow& row);
+  void replay_stored_minutes();
+  void backfill_missing(UtcMillis until);
+  std::string local_day_of(UtcMillis minute) const;
+
+  config::DaemonConfig config_;
+  drivers::Clock& clock_;
+  store::Store& store_;
+  exposure::BodyProvider body_provider_;
+  SnapshotBox& snapshots_;
+  alerts::OutboxWorker* outbox_;
+  const date::time_zone* station_zone_ = nullptr;
+
+  std::vector<std::unique_ptr<InstrumentPoller>> pollers_;
+  std::vector<ProfileRuntime> profiles_;
+  UtcMillis next_minute_{};
+  std::deque<store::MinuteCommit> pending_;  // minutes the database refused, in order
+  std::string database_error_;
+  std::set<std::string> uvi_active_;         // UVI rules in their "high" state
+  std::vector<store::AlertRow> active_alerts_;
+  std::uint64_t minutes_processed_ = 0, minutes_missing_ = 0, alerts_total_ = 0;
+  std::deque<double> loop_durations_s_;
+  std::chrono::system_clock::time_point started_at_ = std::chrono::system_clock::now();
+
+  std::mutex reload_mutex_;
+  std::unique_ptr<config::DaemonConfig> pending_reload_;
+};
+
+}  // namespace uvdose::daemon

@@ -1,0 +1,67 @@
+// The immutable picture of the station after a minute, published by the loop (one writer) and
+// read by the HTTP server and metrics (many readers) through an atomic shared_ptr swap.
+#pragma once
+
+#include <atomic>
+#include <chrono>
+#include <cstdint>
+#include <map>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "daemon/loop/instrument_poller.hpp"
+#include "daemon/store/store.hpp"
+
+namespace uvdose::daemon {
+
+struct ZoneSnapshot {
+  std::string zone;
+  double direct_jm2 = 0, diffuse_jm2 = 0, reflected_jm2 = 0, total_jm2 = 0, max_total_jm2 = 0;
+  double sed = 0, percent_med = 0;
+  double rate_jm2_per_min = 0;  // mean increment over the last minutes (for time to threshold)
+  struct Threshold {
+    std::string rule;
+    double threshold_jm2 = 0;
+    std::optional<double> minutes_to_threshold;  // empty: reached, or not at the current rate
+    bool reached = false;
+  };
+  std::vector<Threshold> thresholds;
+};
+
+struct ProfileSnapshot {
+  std::string name, description, local_day;
+  int skin_type = 2;
+  double med_jm2 = 250;
+  bool outdoors = false;  // a period is in force this minute
+  std::string period;
+  std::vector<ZoneSnapshot> zones;
+  std::shared_ptr<const std::vector<double>> vertex_total_jm2;  // for the mannequin map
+};
+
+struct Snapshot {
+  std::string station_name;
+  double latitude_deg = 0, longitude_deg = 0, elevation_m = 0;
+  std::string timezone;
+  std::chrono::system_clock::time_point started_at;
+  std::optional<store::MinuteRow> minute;  // the last minute processed
+  std::vector<InstrumentHealth> instruments;
+  std::vector<ProfileSnapshot> profiles;
+  std::vector<store::AlertRow> active_alerts;
+  std::uint64_t minutes_processed = 0, minutes_missing = 0, alerts_total = 0;
+  std::uint64_t pending_commits = 0;  // minutes held in memory while the database refuses writes
+  std::string database_error;         // the last write failure, empty when healthy
+  std::vector<double> loop_duration_s;  // recent iteration durations (metrics histogram)
+};
+
+class SnapshotBox {
+ public:
+  std::shared_ptr<const Snapshot> load() const { return std::atomic_load(&current_); }
+  void publish(std::shared_ptr<const Snapshot> s) { std::atomic_store(&current_, std::move(s)); }
+
+ private:
+  std::shared_ptr<const Snapshot> current_ = std::make_shared<Snapshot>();
+};
+
+}  // namespace uvdose::daemon
