@@ -450,9 +450,13 @@ void MinuteLoop::publish_snapshot(const store::MinuteRow& row, double loop_s) {
   s->alerts_total = alerts_total_;
   s->pending_commits = pending_.size();
   s->database_error = database_error_;
-  loop_durations_s_.push_back(loop_s);
-  if (loop_durations_s_.size() > 1440) loop_durations_s_.pop_front();
-  s->loop_duration_s.assign(loop_durations_s_.begin(), loop_durations_s_.end());
+  for (std::size_t b = 0; b < Snapshot::kLoopBucketsS.size(); ++b)
+    if (loop_s <= Snapshot::kLoopBucketsS[b]) ++loop_buckets_[b];
+  ++loop_count_;
+  loop_sum_s_ += loop_s;
+  s->loop_duration_bucket_counts = loop_buckets_;
+  s->loop_duration_count = loop_count_;
+  s->loop_duration_sum_s = loop_sum_s_;
   snapshots_.publish(std::move(s));
 }
 

@@ -93,7 +93,9 @@ class MinuteLoop {
   std::set<std::string> uvi_active_;         // UVI rules in their "high" state
   std::vector<store::AlertRow> active_alerts_;
   std::uint64_t minutes_processed_ = 0, minutes_missing_ = 0, alerts_total_ = 0;
-  std::deque<double> loop_durations_s_;
+  std::array<std::uint64_t, Snapshot::kLoopBucketsS.size()> loop_buckets_{};
+  std::uint64_t loop_count_ = 0;
+  double loop_sum_s_ = 0;
   std::chrono::system_clock::time_point started_at_ = std::chrono::system_clock::now();
 
   std::mutex reload_mutex_;

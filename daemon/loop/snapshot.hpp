@@ -2,6 +2,7 @@
 // read by the HTTP server and metrics (many readers) through an atomic shared_ptr swap.
 #pragma once
 
+#include <array>
 #include <atomic>
 #include <chrono>
 #include <cstdint>
@@ -52,7 +53,12 @@ struct Snapshot {
   std::uint64_t minutes_processed = 0, minutes_missing = 0, alerts_total = 0;
   std::uint64_t pending_commits = 0;  // minutes held in memory while the database refuses writes
   std::string database_error;         // the last write failure, empty when healthy
-  std::vector<double> loop_duration_s;  // recent iteration durations (metrics histogram)
+  // Cumulative histogram of loop iteration durations since start (Prometheus buckets).
+  static constexpr std::array<double, 11> kLoopBucketsS = {0.001, 0.0025, 0.005, 0.01, 0.025, 0.05,
+                                                           0.1,   0.25,   0.5,   1.0,  2.5};
+  std::array<std::uint64_t, kLoopBucketsS.size()> loop_duration_bucket_counts{};
+  std::uint64_t loop_duration_count = 0;
+  double loop_duration_sum_s = 0;
 };
 
 class SnapshotBox {

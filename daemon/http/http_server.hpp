@@ -1,0 +1,62 @@
+// The HTTP face of uvdosed (cpp-httplib, bounded thread pool): the JSON API under /api/v1,
+// server-sent events, Prometheus /metrics and the dashboard's static files. It reads only the
+// published snapshot and its own read-only database connections, so no client can delay the loop.
+#pragma once
+
+#include <functional>
+#include <memory>
+#include <string>
+#include <thread>
+
+#include "daemon/config/daemon_config.hpp"
+#include "daemon/http/event_broker.hpp"
+#include "daemon/loop/snapshot.hpp"
+
+namespace httplib {
+class Server;
+}
+
+namespace uvdose::http {
+
+// Renders a profile's false-colour mannequin (PNG bytes, or PLY text) for a view; provided by the
+// daemon so that the HTTP layer needs no engine types. Empty result: no such profile.
+struct MapRenderer {
+  std::function<std::string(const daemon::Snapshot&, const std::string& profile, const std::string& view)> png;
+  std::function<std::string(const daemon::Snapshot&, const std::string& profile)> ply;
+};
+
+struct ServerOptions {
+  config::HttpSettings http;
+  std::string database_path;
+  std::string static_dir;       // dashboard files
+  int max_event_streams = 200;  // beyond this, /api/v1/events answers 503
+  int max_history_rows = 10000;
+  int max_range_days = 400;
+};
+
+class HttpServer {
+ public:
+  HttpServer(ServerOptions options, daemon::SnapshotBox& snapshots, EventBroker& events, MapRenderer renderer);
+  ~HttpServer();
+  HttpServer(const HttpServer&) = delete;
+  HttpServer& operator=(const HttpServer&) = delete;
+
+  // Binds (port 0: any free port) and serves from a background thread.
+  Status start();
+  void stop();
+  int port() const { return port_; }
+
+ private:
+  void routes();
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+  int port_ = 0;
+  std::thread thread_;
+};
+
+// Snapshot -> JSON views shared by the API and the event stream.
+std::string current_json(const daemon::Snapshot& s);
+std::string minute_event_json(const daemon::Snapshot& s);
+std::string metrics_text(const daemon::Snapshot& s, const std::string& version);
+
+}  // namespace uvdose::http
