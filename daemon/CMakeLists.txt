@@ -34,3 +34,15 @@ add_executable(uvdosed uvdosed_main.cpp)
 target_link_libraries(uvdosed PRIVATE uvdose_cli)
 
 install(TARGETS uvdose uvdosed RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+
+# Installed layout: programs, the dashboard, the default configuration and profiles, systemd.
+install(DIRECTORY web/ DESTINATION ${CMAKE_INSTALL_DATADIR}/uvdose/web)
+install(FILES ${PROJECT_SOURCE_DIR}/config/uvdosed.toml DESTINATION ${CMAKE_INSTALL_SYSCONFDIR}/uvdose)
+install(DIRECTORY ${PROJECT_SOURCE_DIR}/config/profiles DESTINATION ${CMAKE_INSTALL_SYSCONFDIR}/uvdose)
+install(DIRECTORY ${PROJECT_SOURCE_DIR}/config/examples DESTINATION ${CMAKE_INSTALL_DATADIR}/uvdose)
+install(FILES ${PROJECT_SOURCE_DIR}/systemd/uvdosed.service DESTINATION lib/systemd/system)
+install(FILES ${PROJECT_SOURCE_DIR}/systemd/uvdose.sysusers DESTINATION lib/sysusers.d RENAME uvdose.conf)
+# Where uvdosed looks for the dashboard when http.static_dir is not set.
+target_compile_definitions(uvdose_daemon PUBLIC
+  UVDOSE_INSTALLED_WEB_DIR="${CMAKE_INSTALL_FULL_DATADIR}/uvdose/web"
+  UVDOSE_SOURCE_WEB_DIR="${CMAKE_CURRENT_SOURCE_DIR}/web")
