@@ -8,11 +8,14 @@
 #include <spdlog/spdlog.h>
 
 #include <filesystem>
+#include <nlohmann/json.hpp>
 #include <iostream>
 #include <string>
 #include <thread>
 
 #include "daemon/config/daemon_config.hpp"
+#include "daemon/http/http_server.hpp"
+#include "daemon/http/map_renderer.hpp"
 #include "daemon/loop/minute_loop.hpp"
 #include "daemon/process/instance_lock.hpp"
 #include "daemon/process/systemd_notify.hpp"
@@ -125,9 +128,30 @@ int run(const Options& opt) {
     return 2;
   }
   outbox.start();
+  http::EventBroker events;
+  std::unique_ptr<http::HttpServer> server;
+  if (config->http.enabled) {
+    http::ServerOptions so;
+    so.http = config->http;
+    so.database_path = config->storage.database;
+    so.static_dir = !config->http.static_dir.empty() ? config->http.static_dir
+                    : std::filesystem::is_directory(UVDOSE_INSTALLED_WEB_DIR) ? UVDOSE_INSTALLED_WEB_DIR
+                                                                               : UVDOSE_SOURCE_WEB_DIR;
+    server = std::make_unique<http::HttpServer>(so, snapshots, events, http::make_map_renderer());
+    if (auto s = server->start(); !s) {
+      spdlog::error("{}", s.message());
+      return 2;
+    }
+    spdlog::info("dashboard on http://{}:{}/", config->http.bind, server->port());
+  }
   daemon::StopSignal stop;
+  loop.on_alert = [&](const store::AlertRow& a) {
+    events.post(a.time_utc_s, "alert", nlohmann::json{{"id", a.id}, {"rule", a.rule}, {"profile", a.profile},
+                                                      {"zone", a.zone}, {"message", a.message}}.dump());
+  };
   loop.on_iteration = [&](const daemon::Snapshot& s) {
     notifier.watchdog();
+    if (s.minute) events.post(s.minute->minute_utc_s, "minute", http::minute_event_json(s));
     if (s.minute) {
       char status[200];
       std::snprintf(status, sizeof status, "minute %s UVI %.1f, %zu profile(s), %llu alert(s)",
@@ -166,6 +190,7 @@ int run(const Options& opt) {
   spdlog::info("uvdosed {} running: station {}, database {}", kVersion, config->station.name, config->storage.database);
   loop.run(stop);
   notifier.stopping();
+  if (server) server->stop();
   outbox.stop();
   if (signal_thread.joinable()) {
     // Wake the signal thread if it is still waiting (stop came from --until).

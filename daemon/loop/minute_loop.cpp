@@ -81,6 +81,7 @@ Status MinuteLoop::build_profiles(std::map<std::string, std::unique_ptr<dose::Do
     ProfileRuntime rt;
     rt.ref = ref;
     rt.exposure = std::make_unique<exposure::ProfileExposure>(std::move(*pe));
+    rt.mesh = std::make_shared<const geometry::Mesh>(rt.exposure->reference_body().mesh());
     auto kept = keep.find(ref.name);
     if (kept != keep.end() && kept->second && rt.exposure->check_state(*kept->second)) {
       rt.accumulator = std::move(kept->second);
@@ -331,7 +332,9 @@ void MinuteLoop::process_minute(UtcMillis minute) {
   const double loop_s = duration<double>(steady_clock::now() - t0).count();
   publish_snapshot(row, loop_s);
   evaluate_alerts(row);
-  if (on_iteration && database_error_.empty()) on_iteration(*snapshots_.load());
+  // The loop is alive even while the database refuses writes: keep the watchdog fed, or systemd
+  // would restart us and lose the minutes held in memory.
+  if (on_iteration) on_iteration(*snapshots_.load());
 }
 
 void MinuteLoop::add_to_profiles(const store::MinuteRow& row, const sky::Components& c, store::MinuteCommit& commit) {
@@ -442,6 +445,7 @@ void MinuteLoop::publish_snapshot(const store::MinuteRow& row, double loop_s) {
     auto vertex = std::make_shared<std::vector<double>>(rt.accumulator->vertex_count());
     for (std::size_t v = 0; v < vertex->size(); ++v) (*vertex)[v] = rt.accumulator->vertex_doses(v).total_jm2();
     ps.vertex_total_jm2 = std::move(vertex);
+    ps.mesh = rt.mesh;
     s->profiles.push_back(std::move(ps));
   }
   s->active_alerts = active_alerts_;
@@ -510,6 +514,7 @@ void MinuteLoop::fire_alert(const config::AlertRule& rule, const std::string& pr
   active_alerts_.push_back(a);
   spdlog::warn("ALERT {}: {}", rule.name, message);
   if (outbox_) outbox_->wake();
+  if (on_alert) on_alert(a);
 }
 
 void MinuteLoop::evaluate_alerts(const store::MinuteRow& row) {

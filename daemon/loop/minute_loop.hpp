@@ -49,12 +49,15 @@ class MinuteLoop {
 
   // Called after each healthy iteration (sd_notify WATCHDOG=1 and STATUS=...).
   std::function<void(const Snapshot&)> on_iteration;
+  // Called for each alert fired, after it is stored.
+  std::function<void(const store::AlertRow&)> on_alert;
 
  private:
   struct ProfileRuntime {
     config::ProfileRef ref;
     std::unique_ptr<exposure::ProfileExposure> exposure;
     std::unique_ptr<dose::DoseAccumulator> accumulator;
+    std::shared_ptr<const geometry::Mesh> mesh;  // the body doses are laid out on (for maps)
     std::string local_day;
     std::uint64_t saved_additions = ~0ull;
     std::map<std::string, std::deque<double>> recent_increment_jm2;  // per zone, last minutes

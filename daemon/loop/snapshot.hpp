@@ -14,6 +14,7 @@
 
 #include "daemon/loop/instrument_poller.hpp"
 #include "daemon/store/store.hpp"
+#include "engine/geometry/mesh.hpp"
 
 namespace uvdose::daemon {
 
@@ -39,6 +40,7 @@ struct ProfileSnapshot {
   std::string period;
   std::vector<ZoneSnapshot> zones;
   std::shared_ptr<const std::vector<double>> vertex_total_jm2;  // for the mannequin map
+  std::shared_ptr<const geometry::Mesh> mesh;                    // the body of those vertices
 };
 
 struct Snapshot {
