@@ -22,6 +22,7 @@ add_executable(daemon_tests
   daemon/store_test.cpp
   daemon/alerts_delivery_test.cpp
   daemon/process_test.cpp
+  daemon/http_api_test.cpp
 )
 target_link_libraries(daemon_tests PRIVATE uvdose_daemon GTest::gtest_main)
 gtest_discover_tests(daemon_tests DISCOVERY_TIMEOUT 60)
