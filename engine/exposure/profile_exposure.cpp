@@ -1,0 +1,299 @@
+// The minute step of a profile's exposure: period lookup, posture mix x bearings through
+// PosedBody::irradiance, protections, and the addition of E x 60 s to the accumulators.
+#include "engine/exposure/profile_exposure.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+
+namespace uvdose::exposure {
+
+std::string body_key(const std::string& posture, const std::vector<Occluder>& occluders) {
+  std::ostringstream s;
+  s.precision(17);
+  s << posture;
+  for (const auto& o : occluders) {
+    s << "|" << static_cast<int>(o.kind) << "," << o.brim_width_m << "," << o.radius_m << "," << o.height_m << ","
+      << o.distance_m << "," << o.bearing_deg << "," << o.width_m << "," << o.mesh_path.size() << ":" << o.mesh_path;
+  }
+  return s.str();
+}
+
+BodyProvider caching_provider(BodyProvider provider) {
+  auto cache = std::make_shared<std::map<std::string, std::shared_ptr<const PosedBody>>>();
+  return [provider = std::move(provider), cache](const std::string& posture,
+                                                 const std::vector<Occluder>& occluders)
+             -> Result<std::shared_ptr<const PosedBody>> {
+    const std::string key = body_key(posture, occluders);
+    if (auto it = cache->find(key); it != cache->end()) return it->second;
+    auto built = provider(posture, occluders);
+    if (!built) return built.error();
+    cache->emplace(key, *built);
+    return *built;
+  };
+}
+
+double random_bearing_offset_deg(std::chrono::sys_seconds minute_start_utc, int bearings) {
+  const auto minute_index = static_cast<std::uint64_t>(
+      std::chrono::floor<std::chrono::minutes>(minute_start_utc).time_since_epoch().count());
+  // Fractional part of n x golden ratio in 64-bit fixed point: exact and platform-independent.
+  const std::uint64_t weyl = minute_index * 0x9E3779B97F4A7C15ull;
+  const double fraction = static_cast<double>(weyl >> 11) * 0x1.0p-53;
+  return fraction * (360.0 / bearings);
+}
+
+std::vector<std::pair<double, double>> ProfileExposure::bearings(const profile::Orientation& orientation,
+                                                                 const SunGeometry& sun,
+                                                                 std::chrono::sys_seconds minute_start_utc) {
+  using profile::OrientationMode;
+  switch (orientation.mode) {
+    case OrientationMode::fixed: return {{orientation.bearing_deg, 1.0}};
+    case OrientationMode::facing_sun: return {{std::fmod(sun.azimuth_deg + 360.0, 360.0), 1.0}};
+    case OrientationMode::back_to_sun: return {{std::fmod(sun.azimuth_deg + 180.0, 360.0), 1.0}};
+    case OrientationMode::random: break;
+  }
+  const int k = orientation.bearings;
+  const double offset = random_bearing_offset_deg(minute_start_utc, k);
+  std::vector<std::pair<double, double>> out;
+  out.reserve(static_cast<std::size_t>(k));
+  for (int i = 0; i < k; ++i) out.emplace_back(offset + i * (360.0 / k), 1.0 / k);
+  return out;
+}
+
+namespace {
+
+bool is_world_fixed(const Occluder& o) {
+  return o.kind == Occluder::Kind::parasol || o.kind == Occluder::Kind::wall || o.kind == Occluder::Kind::mesh_file;
+}
+
+std::string zone_list(const std::vector<std::string>& names) {
+  std::string out;
+  for (const auto& n : names) out += (out.empty() ? "" : ", ") + n;
+  return out;
+}
+
+// Zone indices named by `patterns`; a pattern that names nothing is an error at `source`.
+Result<std::vector<std::uint16_t>> resolve_zones(const std::vector<std::string>& patterns,
+                                                 const std::vector<std::string>& zone_names,
+                                                 const profile::SourceRef& source) {
+  std::vector<std::uint16_t> out;
+  for (const auto& pattern : patterns) {
+    bool any = false;
+    for (std::size_t z = 0; z < zone_names.size(); ++z) {
+      if (profile::zone_matches(pattern, zone_names[z])) {
+        any = true;
+        if (std::find(out.begin(), out.end(), z) == out.end()) out.push_back(static_cast<std::uint16_t>(z));
+      }
+    }
+    if (!any)
+      return make_error(source.where() + ".zones: '" + pattern + "' names no zone of the body (zones: " +
+                        zone_list(zone_names) + ")");
+  }
+  return out;
+}
+
+}  // namespace
+
+Result<ProfileExposure> ProfileExposure::create(profile::Profile profile, BodyProvider provider,
+                                                ExposureOptions options) {
+  ProfileExposure pe;
+  BodyProvider bodies = caching_provider(std::move(provider));
+  for (const auto& period : profile.periods) {
+    PreparedPeriod prepared;
+    for (const auto& share : period.postures) {
+      auto body = bodies(share.posture, period.occluders);
+      if (!body) return make_error(period.postures_source.where() + ": posture '" + share.posture + "': " + body.message());
+      if (!*body) return make_error(period.postures_source.where() + ": posture '" + share.posture + "': no body built");
+      const geometry::Mesh& mesh = (*body)->mesh();
+      if (!pe.reference_body_) {
+        auto layout = dose::DoseAccumulator::create(mesh);
+        if (!layout) return make_error(period.postures_source.where() + ": posture '" + share.posture + "': " + layout.message());
+        pe.layout_ = layout->layout();
+        pe.reference_body_ = *body;
+      } else if (mesh.vertex_count() != pe.layout_.vertex_area_m2.size() || mesh.vertex_zone != pe.layout_.vertex_zone ||
+                 mesh.zone_names != pe.layout_.zone_names) {
+        std::ostringstream s;
+        s << period.postures_source.where() << ": posture '" << share.posture << "' has " << mesh.vertex_count()
+          << " vertices in " << mesh.zone_names.size() << " zones but the profile's first posture has "
+          << pe.layout_.vertex_area_m2.size() << " in " << pe.layout_.zone_names.size()
+          << ": every posture of a profile must share one topology";
+        return make_error(s.str());
+      }
+      prepared.bodies.emplace_back(*body, share.weight);
+    }
+    prepared.world_fixed_occluders = std::any_of(period.occluders.begin(), period.occluders.end(), is_world_fixed);
+    pe.periods_.push_back(std::move(prepared));
+  }
+  if (!pe.reference_body_) return make_error(profile.file + ": the profile has no postures");
+
+  // Protections, resolved against the zones of the body.
+  const std::size_t n = pe.layout_.vertex_area_m2.size();
+  const auto& zone_names = pe.layout_.zone_names;
+  for (std::size_t i = 0; i < profile.periods.size(); ++i) {
+    const profile::Period& period = profile.periods[i];
+    PreparedPeriod& prepared = pe.periods_[i];
+    std::vector<double> zone_transmission(zone_names.size(), 1.0);
+    std::vector<int> covered_by(zone_names.size(), -1);
+    for (std::size_t g = 0; g < period.clothing.size(); ++g) {
+      const profile::Clothing& garment = period.clothing[g];
+      auto zones = resolve_zones(garment.zones, zone_names, garment.source);
+      if (!zones) return zones.error();
+      for (std::uint16_t z : *zones) {
+        if (covered_by[z] >= 0) {
+          // Layered garments would need a layering rule; one garment per zone keeps it explicit.
+          std::ostringstream s;
+          s << garment.source.where() << ".zones: zone '" << zone_names[z] << "' is already covered by "
+            << period.clothing[static_cast<std::size_t>(covered_by[z])].source.key << " (one garment per zone)";
+          return make_error(s.str());
+        }
+        covered_by[z] = static_cast<int>(g);
+        zone_transmission[z] = profile::clothing_transmission(garment);
+      }
+    }
+    std::vector<std::uint8_t> zone_sunscreen(zone_names.size(), 0);
+    if (period.sunscreen) {
+      auto zones = resolve_zones(period.sunscreen->zones, zone_names, period.sunscreen->source);
+      if (!zones) return zones.error();
+      for (std::uint16_t z : *zones) zone_sunscreen[z] = 1;
+    }
+    prepared.clothing_transmission.resize(n);
+    prepared.sunscreen_vertex.resize(n);
+    prepared.work_mask.resize(n);
+    for (std::size_t v = 0; v < n; ++v) {
+      const std::uint16_t z = pe.layout_.vertex_zone[v];
+      prepared.clothing_transmission[v] = zone_transmission[z];
+      prepared.sunscreen_vertex[v] = zone_sunscreen[z];
+      prepared.work_mask[v] = zone_transmission[z] > 0 ? 1 : 0;
+      prepared.any_fully_covered = prepared.any_fully_covered || zone_transmission[z] == 0;
+    }
+  }
+
+  // Zones read: their per-minute increments are aggregated, and only theirs.
+  if (options.zones_read.empty()) {
+    for (std::size_t z = 0; z < zone_names.size(); ++z) pe.zones_read_.push_back(static_cast<std::uint16_t>(z));
+  } else {
+    for (const auto& name : options.zones_read) {
+      auto it = std::find(zone_names.begin(), zone_names.end(), name);
+      if (it == zone_names.end())
+        return make_error("zones read: no zone named '" + name + "' on the body (zones: " + zone_list(zone_names) + ")");
+      pe.zones_read_.push_back(static_cast<std::uint16_t>(it - zone_names.begin()));
+    }
+  }
+  pe.zone_vertices_.assign(zone_names.size(), {});
+  pe.zone_area_m2_.assign(zone_names.size(), 0.0);
+  for (std::size_t v = 0; v < n; ++v) {
+    pe.zone_vertices_[pe.layout_.vertex_zone[v]].push_back(static_cast<std::uint32_t>(v));
+    pe.zone_area_m2_[pe.layout_.vertex_zone[v]] += pe.layout_.vertex_area_m2[v];
+  }
+  pe.evaluated_.resize(n);
+  pe.combined_.resize(n);
+  pe.profile_ = std::move(profile);
+  pe.options_ = std::move(options);
+  return pe;
+}
+
+dose::DoseAccumulator ProfileExposure::new_accumulator() const {
+  // The layout was validated when the reference body was accepted in create().
+  return dose::DoseAccumulator::create(layout_).value();
+}
+
+Status ProfileExposure::check_state(const dose::DoseAccumulator& state) const {
+  const auto& l = state.layout();
+  if (l.vertex_zone != layout_.vertex_zone || l.zone_names != layout_.zone_names || l.vertex_area_m2 != layout_.vertex_area_m2) {
+    std::ostringstream s;
+    s << "dose state of " << l.vertex_area_m2.size() << " vertices in " << l.zone_names.size()
+      << " zones does not fit profile '" << profile_.name << "' (" << layout_.vertex_area_m2.size() << " vertices in "
+      << layout_.zone_names.size() << " zones): the body or its resolution changed";
+    return make_error(s.str());
+  }
+  return Ok{};
+}
+
+MinuteOutcome ProfileExposure::add_minute(const MinuteInput& minute, dose::DoseAccumulator& accumulator) {
+  dose::DoseAccumulator* one[] = {&accumulator};
+  return add_minute(minute, one);
+}
+
+MinuteOutcome ProfileExposure::add_minute(const MinuteInput& minute, std::span<dose::DoseAccumulator* const> accumulators) {
+  MinuteOutcome outcome;
+  outcome.period = profile_.active_period_index(minute.minute_start_utc);
+  if (!outcome.period || (minute.components.flags & sky::kFlagMissing)) return outcome;
+  const profile::Period& period = profile_.periods[*outcome.period];
+  const PreparedPeriod& prepared = periods_[*outcome.period];
+  const std::size_t n = layout_.vertex_area_m2.size();
+  for (const auto* acc : accumulators) {
+    if (acc->vertex_count() != n) throw std::invalid_argument("ProfileExposure::add_minute: accumulator of another body");
+  }
+  outcome.dosed = true;
+
+  sky::Components components = minute.components;
+  if (period.albedo) {
+    // The person's own ground (snow, sand) replaces whatever the station's ground reflects.
+    components.reflected_wm2 = *period.albedo * components.global_wm2;
+    components.flags |= sky::kFlagReflectedFromAlbedo;
+  }
+  if (period.sunscreen)
+    outcome.sunscreen_transmission = profile::sunscreen_transmission(*period.sunscreen, *profile_.zone, minute.minute_start_utc);
+
+  const bool no_light = components.direct_normal_wm2 == 0 && components.diffuse_wm2 == 0 && components.reflected_wm2 == 0;
+  if (options_.shortcuts && no_light) {
+    for (auto* acc : accumulators) acc->add_zero_irradiance(kMinuteS);
+    for (std::uint16_t z : zones_read_) outcome.zone_increments.push_back({z, {}});
+    return outcome;
+  }
+
+  auto bearings_used = bearings(period.orientation, minute.sun, minute.minute_start_utc);
+  if (options_.shortcuts && components.direct_normal_wm2 == 0 && !prepared.world_fixed_occluders &&
+      bearings_used.size() > 1) {
+    // Isotropic sky and flat ground: diffuse and reflected irradiance do not change when the
+    // body turns about the vertical, so one bearing stands for all K.
+    bearings_used = {{bearings_used.front().first, 1.0}};
+  }
+  const std::vector<std::uint8_t>* mask =
+      options_.shortcuts && prepared.any_fully_covered ? &prepared.work_mask : nullptr;
+
+  std::fill(combined_.direct_wm2.begin(), combined_.direct_wm2.end(), 0.0);
+  std::fill(combined_.diffuse_wm2.begin(), combined_.diffuse_wm2.end(), 0.0);
+  std::fill(combined_.reflected_wm2.begin(), combined_.reflected_wm2.end(), 0.0);
+  for (const auto& [body, posture_weight] : prepared.bodies) {
+    for (const auto& [bearing_deg, bearing_weight] : bearings_used) {
+      body->irradiance(minute.sun, bearing_deg, components, mask, evaluated_);
+      ++outcome.irradiance_calls;
+      const double w = posture_weight * bearing_weight;
+      for (std::size_t v = 0; v < n; ++v) {
+        combined_.direct_wm2[v] += w * evaluated_.direct_wm2[v];
+        combined_.diffuse_wm2[v] += w * evaluated_.diffuse_wm2[v];
+        combined_.reflected_wm2[v] += w * evaluated_.reflected_wm2[v];
+      }
+    }
+  }
+  // Protections: clothing per zone (1/UPF over the covered fraction), sunscreen where applied.
+  const double ss = outcome.sunscreen_transmission;
+  for (std::size_t v = 0; v < n; ++v) {
+    const double t = prepared.clothing_transmission[v] * (prepared.sunscreen_vertex[v] ? ss : 1.0);
+    combined_.direct_wm2[v] *= t;
+    combined_.diffuse_wm2[v] *= t;
+    combined_.reflected_wm2[v] *= t;
+  }
+  for (auto* acc : accumulators) acc->add(combined_, kMinuteS, mask);
+
+  outcome.zone_increments.reserve(zones_read_.size());
+  for (std::uint16_t z : zones_read_) {
+    ZoneIncrement inc{z, {}};
+    const double area = zone_area_m2_[z];
+    if (area > 0) {
+      double d = 0, f = 0, r = 0;
+      for (std::uint32_t v : zone_vertices_[z]) {
+        const double a = layout_.vertex_area_m2[v];
+        d += a * combined_.direct_wm2[v];
+        f += a * combined_.diffuse_wm2[v];
+        r += a * combined_.reflected_wm2[v];
+      }
+      inc.mean_jm2 = {d / area * kMinuteS, f / area * kMinuteS, r / area * kMinuteS};
+    }
+    outcome.zone_increments.push_back(inc);
+  }
+  return outcome;
+}
+
+}  // namespace uvdose::exposure

@@ -1,0 +1,121 @@
+// ProfileExposure: one profile's dose, minute by minute. Finds the active period, evaluates the
+// posed bodies of its posture mix at its bearings, applies clothing and sunscreen, and adds the
+// minute's dose to accumulators. `uvdose expose` and the daemon both go through add_minute.
+#pragma once
+
+#include <chrono>
+#include <cstdint>
+#include <functional>
+#include <map>
+#include <memory>
+#include <optional>
+#include <span>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "engine/common/result.hpp"
+#include "engine/dose/accumulator.hpp"
+#include "engine/exposure/posed_body.hpp"
+#include "engine/profile/profile.hpp"
+#include "engine/sky/components.hpp"
+
+namespace uvdose::exposure {
+
+// Builds (or fetches) the posed body of a named posture with the given occluders, through
+// PosedBody::build on the geometry side. Every posture of one profile must share one topology
+// (vertex count, zone of each vertex): the mannequin is one mesh posed by joint angles.
+using BodyProvider =
+    std::function<Result<std::shared_ptr<const PosedBody>>(const std::string& posture, const std::vector<Occluder>& occluders)>;
+
+// A stable text key of a posture and occluder set (the provider cache key).
+std::string body_key(const std::string& posture, const std::vector<Occluder>& occluders);
+
+// Wraps a provider so each (posture, occluders) is built once.
+BodyProvider caching_provider(BodyProvider provider);
+
+// Offset of the K evenly spaced bearings in orientation mode `random` for a minute, in
+// [0, 360/K): a Weyl sequence of the minute index, so the offsets fill the gaps between the K
+// bearings over successive minutes and a resumed run draws the very same offsets.
+double random_bearing_offset_deg(std::chrono::sys_seconds minute_start_utc, int bearings);
+
+struct ExposureOptions {
+  std::vector<std::string> zones_read;  // zones whose per-minute increments are reported; empty: all
+  // Skip work that cannot change the result: minutes with no irradiance, fully covered vertices,
+  // and K bearings when only bearing-invariant diffuse and reflected light is present.
+  // Tests turn it off to check that the results agree.
+  bool shortcuts = true;
+};
+
+struct MinuteInput {
+  std::chrono::sys_seconds minute_start_utc;  // the minute [start, start + 60 s)
+  sky::Components components;
+  SunGeometry sun;  // at the middle of the minute
+};
+
+struct ZoneIncrement {
+  std::uint16_t zone = 0;
+  dose::ComponentDoses mean_jm2;  // this minute's area-weighted mean dose over the zone
+};
+
+struct MinuteOutcome {
+  std::optional<std::size_t> period;  // index of the period in force (empty: indoors)
+  bool dosed = false;                 // the minute was added to the accumulators
+  double sunscreen_transmission = 1;  // in force this minute (1: none)
+  int irradiance_calls = 0;           // PosedBody::irradiance evaluations made
+  std::vector<ZoneIncrement> zone_increments;  // for the zones read, when dosed
+};
+
+class ProfileExposure {
+ public:
+  static constexpr double kMinuteS = 60.0;
+
+  // Builds the posed bodies of every period (through `provider`, once per posture and occluder
+  // set) and resolves zone patterns against them. Errors name the profile file, line and key.
+  static Result<ProfileExposure> create(profile::Profile profile, BodyProvider provider, ExposureOptions options = {});
+
+  const profile::Profile& profile() const { return profile_; }
+  const dose::DoseLayout& layout() const { return layout_; }
+  // The body of the first period's first posture: the topology doses are laid out on.
+  const PosedBody& reference_body() const { return *reference_body_; }
+  const std::vector<std::uint16_t>& zones_read() const { return zones_read_; }
+
+  dose::DoseAccumulator new_accumulator() const;
+  // A restored state fits this profile's bodies (same layout).
+  Status check_state(const dose::DoseAccumulator& state) const;
+
+  // Adds one minute to each accumulator (all laid out by new_accumulator or checked by
+  // check_state). Minutes indoors or flagged kFlagMissing add nothing.
+  MinuteOutcome add_minute(const MinuteInput& minute, std::span<dose::DoseAccumulator* const> accumulators);
+  MinuteOutcome add_minute(const MinuteInput& minute, dose::DoseAccumulator& accumulator);
+
+  // The bearings (degrees clockwise from north) and weights a period's orientation mode
+  // evaluates for a minute; weights sum to 1.
+  static std::vector<std::pair<double, double>> bearings(const profile::Orientation& orientation, const SunGeometry& sun,
+                                                         std::chrono::sys_seconds minute_start_utc);
+
+ private:
+  struct PreparedPeriod {
+    std::vector<std::pair<std::shared_ptr<const PosedBody>, double>> bodies;  // posture mix
+    std::vector<double> clothing_transmission;      // per vertex
+    std::vector<std::uint8_t> sunscreen_vertex;     // per vertex: sunscreen applies
+    std::vector<std::uint8_t> work_mask;            // per vertex: 0 when fully covered
+    bool any_fully_covered = false;
+    bool world_fixed_occluders = false;             // a parasol or wall: bearing matters for all light
+  };
+
+  ProfileExposure() = default;
+
+  profile::Profile profile_;
+  ExposureOptions options_;
+  std::shared_ptr<const PosedBody> reference_body_;
+  dose::DoseLayout layout_;
+  std::vector<PreparedPeriod> periods_;
+  std::vector<std::uint16_t> zones_read_;
+  std::vector<std::vector<std::uint32_t>> zone_vertices_;
+  std::vector<double> zone_area_m2_;
+  // Scratch buffers reused every minute (no allocation in the minute loop).
+  VertexIrradiance evaluated_, combined_;
+};
+
+}  // namespace uvdose::exposure

@@ -1,0 +1,58 @@
+// Irradiance components of one minute from a station's measurements (DESIGN.md section 3):
+// unit conversion, clipping and rejection, the low-sun rule for E_b, and E_r from an albedo.
+#pragma once
+
+#include <cstdint>
+#include <optional>
+#include <string_view>
+
+#include "engine/common/result.hpp"
+#include "engine/sky/components.hpp"
+
+namespace uvdose::sky {
+
+// The unit a station file or instrument reports erythemal irradiance in.
+enum class IrradianceUnit { wm2, mwm2, med_per_hour, uvi };
+
+// "w/m2", "mw/m2", "med/h", "uvi" (case-insensitive; "W/m^2" and "MED/hr" too).
+Result<IrradianceUnit> parse_irradiance_unit(std::string_view text);
+std::string_view to_string(IrradianceUnit unit);
+
+// One value in `unit` to erythemal W/m2 (non-finite values pass through unchanged).
+double to_wm2(double value, IrradianceUnit unit);
+
+// A minute's readings in the file's unit; an empty optional means "not measured".
+struct Measurements {
+  std::optional<double> global;         // horizontal global E_g
+  std::optional<double> diffuse;        // horizontal diffuse E_d (shadow band or shaded sensor)
+  std::optional<double> direct_normal;  // E_b on a plane normal to the sun (tracker)
+  std::optional<double> reflected;      // down-facing sensor E_r
+};
+
+struct DeriveOptions {
+  IrradianceUnit unit = IrradianceUnit::wm2;
+  double mu_min = 0.05;  // below this cos z, E_b is not derived by division (stiff case)
+  // Erythemal ground albedo used when no down-facing sensor exists. Grass and soil reflect
+  // 2-3 % of erythemal UV, dry sand 15-20 %, fresh snow 80-90 %.
+  double albedo = 0.03;
+};
+
+// Derives E_b, E_d, E_r and E_g (W/m2) for a minute whose sun is at `zenith_deg` (middle of the
+// minute, refracted). The rules, in order:
+// 1. Any present reading that is NaN or Inf: kFlagInvalidInput | kFlagMissing, all zero.
+// 2. Present readings are converted to W/m2; negative ones are clipped to 0 (kFlagNegativeClipped).
+// 3. E_g missing: E_g = E_d + E_b max(0, cos z) when both are present, else kFlagMissing.
+// 4. A measured E_b is used as is while cos z > 0 (zero with kFlagNight otherwise); E_d missing
+//    then becomes max(0, E_g - E_b cos z).
+// 5. E_b not measured: needs E_d (else kFlagMissing). E_d > E_g is clipped to E_g
+//    (kFlagNegativeClipped: the difference was negative). While cos z >= mu_min,
+//    E_b = (E_g - E_d) / cos z (kFlagDirectDerived); below it (or at night) E_b = 0 and
+//    E_d = E_g so that horizontal global is conserved exactly (kFlagLowSun, kFlagNight if cos z <= 0).
+// 6. E_r measured is used; otherwise E_r = albedo x E_g (kFlagReflectedFromAlbedo).
+Components derive_components(const Measurements& readings, double zenith_deg, const DeriveOptions& options = {});
+
+// The horizontal global a set of components implies: E_d + E_b max(0, cos z). Equal to
+// Components::global_wm2 up to rounding whenever kFlagMissing is not set.
+double implied_global_wm2(const Components& components, double zenith_deg);
+
+}  // namespace uvdose::sky
