@@ -16,3 +16,15 @@ add_test(NAME cli.sun COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/sun_cli_test.sh $<
          ${PROJECT_SOURCE_DIR})
 add_test(NAME cli.uvdosed_version COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/uvdosed_version_test.sh
          $<TARGET_FILE:uvdosed>)
+
+# Dose side of the exposure engine: sky components, profiles, dose accumulation, ProfileExposure
+# (against an analytic test double of PosedBody), and the `uvdose expose` job.
+add_executable(dose_tests
+  engine/sky_derive_test.cpp
+  engine/profile_test.cpp
+  engine/dose_accumulator_test.cpp
+  engine/profile_exposure_test.cpp
+)
+target_link_libraries(dose_tests PRIVATE uvdose_engine GTest::gtest_main)
+target_compile_definitions(dose_tests PRIVATE UVDOSE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+gtest_discover_tests(dose_tests DISCOVERY_TIMEOUT 60)

@@ -40,7 +40,7 @@ BodyProvider caching_provider(BodyProvider provider);
 double random_bearing_offset_deg(std::chrono::sys_seconds minute_start_utc, int bearings);
 
 struct ExposureOptions {
-  std::vector<std::string> zones_read;  // zones whose per-minute increments are reported; empty: all
+  std::vector<std::string> zones_read{};  // zones whose per-minute increments are reported; empty: all
   // Skip work that cannot change the result: minutes with no irradiance, fully covered vertices,
   // and K bearings when only bearing-invariant diffuse and reflected light is present.
   // Tests turn it off to check that the results agree.
@@ -48,9 +48,9 @@ struct ExposureOptions {
 };
 
 struct MinuteInput {
-  std::chrono::sys_seconds minute_start_utc;  // the minute [start, start + 60 s)
-  sky::Components components;
-  SunGeometry sun;  // at the middle of the minute
+  std::chrono::sys_seconds minute_start_utc{};  // the minute [start, start + 60 s)
+  sky::Components components{};
+  SunGeometry sun{};  // at the middle of the minute
 };
 
 struct ZoneIncrement {

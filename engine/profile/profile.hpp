@@ -42,23 +42,23 @@ struct Orientation {
 // A garment: covers a fraction of each listed zone and transmits 1/UPF of the UV there.
 // Zone patterns are exact names or a prefix ending in '*' ("forearm*").
 struct Clothing {
-  std::vector<std::string> zones;
+  std::vector<std::string> zones{};
   double coverage = 1;                 // fraction of each zone's area covered, [0, 1]
-  std::optional<double> upf;           // empty: opaque (boots, gloves): transmits nothing
-  SourceRef source;
+  std::optional<double> upf{};         // empty: opaque (boots, gloves): transmits nothing
+  SourceRef source{};
 };
 
 // Sunscreen on some zones. Effective SPF = SPF x efficacy (the labelled SPF assumes 2 mg/cm2;
 // real use applies less). Each application protects fully for `lasts` and not at all afterwards;
 // applications happen at `applied_at` local times and every `reapply_every` after the first.
 struct Sunscreen {
-  std::vector<std::string> zones;
+  std::vector<std::string> zones{};
   double spf = 30;
   double efficacy = 0.5;                          // (0, 1]: fraction of the labelled SPF achieved
-  std::vector<std::chrono::minutes> applied_at;   // local times of day, ascending
-  std::optional<std::chrono::minutes> reapply_every;
+  std::vector<std::chrono::minutes> applied_at{};   // local times of day, ascending
+  std::optional<std::chrono::minutes> reapply_every{};
   std::chrono::minutes lasts{120};
-  SourceRef source;
+  SourceRef source{};
 };
 
 enum Weekday : unsigned { kSunday = 0, kMonday, kTuesday, kWednesday, kThursday, kFriday, kSaturday };

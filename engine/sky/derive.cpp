@@ -92,6 +92,10 @@ Components derive_components(const Measurements& readings, double zenith_deg, co
     c.diffuse_wm2 = *diffuse;
     c.global_wm2 = *global;
   } else {
+    if (global && !diffuse && options.diffuse_fraction) {
+      diffuse = std::clamp(*options.diffuse_fraction, 0.0, 1.0) * *global;
+      c.flags |= kFlagDiffuseFromFraction;
+    }
     if (!global || !diffuse) {
       c.flags |= kFlagMissing;
       return Components{.flags = c.flags};

@@ -11,6 +11,10 @@
 
 namespace uvdose::sky {
 
+// Raised (in Components::flags) when E_d was modelled as a fixed fraction of E_g because neither
+// diffuse nor direct normal was measured. Kept clear of the low bits components.hpp assigns.
+inline constexpr std::uint32_t kFlagDiffuseFromFraction = 1u << 16;
+
 // The unit a station file or instrument reports erythemal irradiance in.
 enum class IrradianceUnit { wm2, mwm2, med_per_hour, uvi };
 
@@ -23,10 +27,10 @@ double to_wm2(double value, IrradianceUnit unit);
 
 // A minute's readings in the file's unit; an empty optional means "not measured".
 struct Measurements {
-  std::optional<double> global;         // horizontal global E_g
-  std::optional<double> diffuse;        // horizontal diffuse E_d (shadow band or shaded sensor)
-  std::optional<double> direct_normal;  // E_b on a plane normal to the sun (tracker)
-  std::optional<double> reflected;      // down-facing sensor E_r
+  std::optional<double> global{};         // horizontal global E_g
+  std::optional<double> diffuse{};        // horizontal diffuse E_d (shadow band or shaded sensor)
+  std::optional<double> direct_normal{};  // E_b on a plane normal to the sun (tracker)
+  std::optional<double> reflected{};      // down-facing sensor E_r
 };
 
 struct DeriveOptions {
@@ -35,6 +39,10 @@ struct DeriveOptions {
   // Erythemal ground albedo used when no down-facing sensor exists. Grass and soil reflect
   // 2-3 % of erythemal UV, dry sand 15-20 %, fresh snow 80-90 %.
   double albedo = 0.03;
+  // Global-only stations: E_d = diffuse_fraction x E_g (then E_b follows from rule 5). Empty: a
+  // minute with only E_g cannot be split and is kFlagMissing. Erythemal UV is mostly diffuse:
+  // about 0.5-0.6 under a clear sky at z = 30 deg, rising towards 1 with cloud and low sun.
+  std::optional<double> diffuse_fraction{};
 };
 
 // Derives E_b, E_d, E_r and E_g (W/m2) for a minute whose sun is at `zenith_deg` (middle of the
@@ -44,7 +52,8 @@ struct DeriveOptions {
 // 3. E_g missing: E_g = E_d + E_b max(0, cos z) when both are present, else kFlagMissing.
 // 4. A measured E_b is used as is while cos z > 0 (zero with kFlagNight otherwise); E_d missing
 //    then becomes max(0, E_g - E_b cos z).
-// 5. E_b not measured: needs E_d (else kFlagMissing). E_d > E_g is clipped to E_g
+// 5. E_b not measured: needs E_d (else diffuse_fraction x E_g with kFlagDiffuseFromFraction,
+//    else kFlagMissing). E_d > E_g is clipped to E_g
 //    (kFlagNegativeClipped: the difference was negative). While cos z >= mu_min,
 //    E_b = (E_g - E_d) / cos z (kFlagDirectDerived); below it (or at night) E_b = 0 and
 //    E_d = E_g so that horizontal global is conserved exactly (kFlagLowSun, kFlagNight if cos z <= 0).
