@@ -24,7 +24,8 @@ add_executable(dose_tests
   engine/profile_test.cpp
   engine/dose_accumulator_test.cpp
   engine/profile_exposure_test.cpp
+  cli/expose_job_test.cpp
 )
-target_link_libraries(dose_tests PRIVATE uvdose_engine GTest::gtest_main)
+target_link_libraries(dose_tests PRIVATE uvdose_engine uvdose_cli GTest::gtest_main)
 target_compile_definitions(dose_tests PRIVATE UVDOSE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 gtest_discover_tests(dose_tests DISCOVERY_TIMEOUT 60)

@@ -12,5 +12,7 @@ namespace uvdose::cli {
 using Runner = std::function<int()>;
 
 void register_sun(CLI::App& app, Runner& run);
+// `uvdose expose` (cmd_expose.cpp): linked once the geometry side's mannequin provider lands.
+void register_expose(CLI::App& app, Runner& run);
 
 }  // namespace uvdose::cli

@@ -238,7 +238,8 @@ MinuteOutcome ProfileExposure::add_minute(const MinuteInput& minute, std::span<d
   const bool no_light = components.direct_normal_wm2 == 0 && components.diffuse_wm2 == 0 && components.reflected_wm2 == 0;
   if (options_.shortcuts && no_light) {
     for (auto* acc : accumulators) acc->add_zero_irradiance(kMinuteS);
-    for (std::uint16_t z : zones_read_) outcome.zone_increments.push_back({z, {}});
+    if (options_.report_increments)
+      for (std::uint16_t z : zones_read_) outcome.zone_increments.push_back({z, {}});
     return outcome;
   }
 
@@ -276,6 +277,7 @@ MinuteOutcome ProfileExposure::add_minute(const MinuteInput& minute, std::span<d
     combined_.reflected_wm2[v] *= t;
   }
   for (auto* acc : accumulators) acc->add(combined_, kMinuteS, mask);
+  if (!options_.report_increments) return outcome;
 
   outcome.zone_increments.reserve(zones_read_.size());
   for (std::uint16_t z : zones_read_) {

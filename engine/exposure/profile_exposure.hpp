@@ -41,6 +41,9 @@ double random_bearing_offset_deg(std::chrono::sys_seconds minute_start_utc, int 
 
 struct ExposureOptions {
   std::vector<std::string> zones_read{};  // zones whose per-minute increments are reported; empty: all
+  // Per-minute zone increments in MinuteOutcome (the daemon stores them); a caller that reads
+  // only its accumulators (uvdose expose) turns them off and no zone is aggregated per minute.
+  bool report_increments = true;
   // Skip work that cannot change the result: minutes with no irradiance, fully covered vertices,
   // and K bearings when only bearing-invariant diffuse and reflected light is present.
   // Tests turn it off to check that the results agree.

@@ -327,6 +327,11 @@ TEST(ProfileExposureShortcuts, OnlyTheZonesReadAreAggregatedAndTheyAgree) {
     nose_total.add(ob.zone_increments[0].mean_jm2.total_jm2());
   }
   EXPECT_EQ(a.serialize(), b.serialize());
+  // Without increments, no zone is aggregated per minute and the doses are the same.
+  auto none = ProfileExposure::create(make_profile(body), bodies.provider(), {.report_increments = false}).value();
+  auto c = none.new_accumulator();
+  for (const auto& minute : test_day()) EXPECT_TRUE(none.add_minute(minute, c).zone_increments.empty());
+  EXPECT_EQ(c.serialize(), a.serialize());
   // The per-minute increments of a zone add up to its accumulated mean.
   const double nose = b.zone_dose(*b.zone_index("nose")).mean.total_jm2();
   EXPECT_GT(nose, 0.0);

@@ -1,0 +1,77 @@
+// `uvdose expose`: a profile's dose on the built-in mannequin over a file of minute records.
+// Options and wiring only; the work is run_expose (expose_job.cpp), the daemon's code path.
+#include <unistd.h>
+
+#include <iostream>
+#include <memory>
+
+#include "daemon/cli/commands.hpp"
+#include "daemon/cli/expose_job.hpp"
+#include "daemon/cli/mannequin_provider.hpp"
+
+namespace uvdose::cli {
+namespace {
+
+struct ExposeCommand {
+  ExposeOptions job;
+  std::string unit = "w/m2";
+  std::string time_is = "start";
+  MannequinProviderOptions mannequin;
+  bool no_progress = false;
+};
+
+int run(ExposeCommand& cmd) {
+  auto unit = sky::parse_irradiance_unit(cmd.unit);
+  if (!unit) {
+    std::cerr << "uvdose expose: --unit: " << unit.message() << "\n";
+    return 1;
+  }
+  cmd.job.unit = *unit;
+  cmd.job.time_is_end = cmd.time_is == "end";
+  cmd.job.progress = !cmd.no_progress && isatty(STDERR_FILENO);
+  auto provider = mannequin_body_provider(cmd.mannequin);
+  if (!provider) {
+    std::cerr << "uvdose expose: " << provider.message() << "\n";
+    return 1;
+  }
+  ExposeDependencies deps;
+  deps.bodies = std::move(provider.value());
+  // INTEGRATION POINT (render module): set deps.render to write the PLY with vertex colours and
+  // the PNG views of the final dose once the geometry side's render module is in the tree.
+  return run_expose(cmd.job, deps, std::cout, std::cerr);
+}
+
+}  // namespace
+
+void register_expose(CLI::App& app, Runner& run_command) {
+  auto cmd = std::make_shared<ExposeCommand>();
+  auto* sub = app.add_subcommand("expose", "UV dose per body zone for an activity profile over minute records");
+  sub->add_option("--profile", cmd->job.profile_path, "activity profile (TOML, see docs/profiles.md)")->required();
+  sub->add_option("--irradiance", cmd->job.irradiance_path,
+                  "CSV of minute records: time (UTC ISO 8601) and any of global, diffuse, direct_normal, reflected")
+      ->required();
+  sub->add_option("--station", cmd->job.station_path, "uvdosed TOML whose [station] places the sun");
+  sub->add_option("--out", cmd->job.out_dir, "output directory")->required();
+  sub->add_option("--unit", cmd->unit, "unit of the irradiance columns: w/m2, mw/m2, med/h or uvi")
+      ->check(CLI::IsMember({"w/m2", "mw/m2", "med/h", "uvi"}, CLI::ignore_case));
+  sub->add_option("--time-is", cmd->time_is, "a record's time is the start (default, as BSRN) or the end of its minute")
+      ->check(CLI::IsMember({"start", "end"}));
+  sub->add_flag("--use-file-sun", cmd->job.use_file_sun, "take the sun from the zenith and azimuth columns");
+  sub->add_option("--mu-min", cmd->job.mu_min, "cos z below which E_b is not derived from global - diffuse")
+      ->check(CLI::Range(0.0, 1.0));
+  sub->add_option("--albedo", cmd->job.albedo, "erythemal ground albedo when there is no reflected column")
+      ->check(CLI::Range(0.0, 1.0));
+  sub->add_option("--diffuse-fraction", cmd->job.diffuse_fraction, "global-only files: diffuse = fraction x global")
+      ->check(CLI::Range(0.0, 1.0));
+  sub->add_option("--zones", cmd->job.zones, "report only these zones (default: all)")->delimiter(',');
+  sub->add_option("--height", cmd->mannequin.height_m, "mannequin height, m");
+  sub->add_option("--build", cmd->mannequin.build, "mannequin build");
+  sub->add_option("--resolution", cmd->mannequin.resolution, "mannequin resolution (coarse .. fine)");
+  sub->add_option("--directions", cmd->mannequin.visibility.directions, "directions per vertex for view factors");
+  sub->add_option("--threads", cmd->mannequin.visibility.threads, "threads (0: all)");
+  sub->add_option("--cache-dir", cmd->mannequin.visibility.cache_dir, "view-factor cache directory");
+  sub->add_flag("--no-progress", cmd->no_progress, "no progress bar even on a terminal");
+  sub->callback([&run_command, cmd] { run_command = [cmd] { return run(*cmd); }; });
+}
+
+}  // namespace uvdose::cli
