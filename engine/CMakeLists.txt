@@ -6,3 +6,22 @@ add_library(uvdose_engine
 )
 target_include_directories(uvdose_engine PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(uvdose_engine PUBLIC date::date date::date-tz Threads::Threads)
+
+# Geometry side of the exposure engine (issue 3): mesh files, the mannequin, Embree scenes and
+# view factors, the PosedBody implementation and renders. Linked into uvdose_engine.
+find_package(assimp REQUIRED)
+find_package(embree 3 REQUIRED)
+find_package(PNG REQUIRED)
+add_library(uvdose_geometry
+  geometry/mesh_ops.cpp
+  geometry/mesh_io.cpp
+  geometry/mannequin.cpp
+  visibility/embree_scene.cpp
+  visibility/view_factors.cpp
+  visibility/occluders.cpp
+  visibility/view_factor_cache.cpp
+  exposure/posed_body.cpp
+)
+target_include_directories(uvdose_geometry PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(uvdose_geometry PUBLIC spdlog::spdlog fmt::fmt Threads::Threads embree PRIVATE assimp::assimp PNG::PNG)
+target_link_libraries(uvdose_engine PUBLIC uvdose_geometry)

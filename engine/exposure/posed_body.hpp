@@ -41,6 +41,9 @@ struct VisibilityOptions {
   int directions = 256;        // cosine-weighted directions per vertex for F_sky and F_gnd
   int threads = 0;             // 0: all hardware threads; 1 must work
   std::string cache_dir;       // empty: no on-disk cache of view factors
+  // false: skip no work (direct rays for every vertex, day or night; every product computed). Tests and
+  // benchmarks compare both settings: the results must be identical.
+  bool shortcuts = true;
 };
 
 // Per-vertex erythemal irradiance of one minute, W/m2, kept by component (the paper's split).

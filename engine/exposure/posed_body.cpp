@@ -1,0 +1,187 @@
+// PosedBody on Embree: the scene per bearing (one for all bearings unless world-fixed occluders
+// exist), cached view factors, and the per-minute irradiance with the DESIGN.md section 4 shortcuts.
+#include "engine/exposure/posed_body.hpp"
+
+#include <spdlog/spdlog.h>
+
+#include <cmath>
+#include <map>
+#include <mutex>
+#include <numbers>
+
+#include "engine/geometry/mesh_ops.hpp"
+#include "engine/visibility/embree_scene.hpp"
+#include "engine/visibility/occluders.hpp"
+#include "engine/visibility/view_factor_cache.hpp"
+#include "engine/visibility/view_factors.hpp"
+
+namespace uvdose::exposure {
+namespace {
+
+using geometry::Mesh;
+using geometry::Vec3;
+
+const char* kind_name(Occluder::Kind k) {
+  switch (k) {
+    case Occluder::Kind::cap: return "cap";
+    case Occluder::Kind::wide_brim_hat: return "wide_brim_hat";
+    case Occluder::Kind::parasol: return "parasol";
+    case Occluder::Kind::wall: return "wall";
+    case Occluder::Kind::mesh_file: return "mesh_file";
+  }
+  return "occluder";
+}
+
+// Everything visibility needs at one bearing: the scene in the body frame and, once asked for, the view factors.
+struct BearingState {
+  std::vector<Mesh> world_occluders_in_body_frame;
+  std::unique_ptr<visibility::RayScene> scene;
+  std::optional<visibility::ViewFactors> vf;
+};
+
+class EmbreePosedBody final : public PosedBody {
+ public:
+  Mesh body;
+  std::vector<Mesh> body_occluders, world_occluders;
+  VisibilityOptions options;
+  std::shared_ptr<visibility::EmbreeDevice> device;
+  double offset_m = 0;
+  std::shared_ptr<BearingState> base;  // bearing 0
+
+  mutable std::mutex mutex;
+  mutable std::map<long long, std::shared_ptr<BearingState>> by_bearing;  // world occluders only
+
+  const Mesh& mesh() const override { return body; }
+  std::span<const float> f_sky() const override { return base->vf->f_sky; }
+  std::span<const float> f_gnd() const override { return base->vf->f_gnd; }
+
+  Result<std::shared_ptr<BearingState>> make_state(double bearing_deg) const {
+    auto st = std::make_shared<BearingState>();
+    const geometry::Mat3 to_body = transpose(geometry::body_to_world(bearing_deg));
+    for (const Mesh& w : world_occluders) {
+      Mesh m = w;
+      geometry::transform(m, to_body, {0, 0, 0});
+      st->world_occluders_in_body_frame.push_back(std::move(m));
+    }
+    std::vector<const Mesh*> meshes{&body};
+    for (const Mesh& m : body_occluders) meshes.push_back(&m);
+    for (const Mesh& m : st->world_occluders_in_body_frame) meshes.push_back(&m);
+    auto scene = visibility::RayScene::build(device, meshes);
+    if (!scene) return scene.error();
+    st->scene = std::move(*scene);
+    return st;
+  }
+
+  // Computes (or loads) the view factors of `st`; the caller holds `mutex` or owns `st` alone.
+  void ensure_view_factors(BearingState& st) const {
+    if (st.vf) return;
+    std::vector<const Mesh*> occ;
+    for (const Mesh& m : body_occluders) occ.push_back(&m);
+    for (const Mesh& m : st.world_occluders_in_body_frame) occ.push_back(&m);
+    const auto key = visibility::view_factor_key(body, occ, options.directions, offset_m);
+    if (!options.cache_dir.empty()) {
+      if (auto cached = visibility::load_cached_view_factors(options.cache_dir, key, body.vertex_count())) {
+        st.vf = std::move(*cached);
+        return;
+      }
+    }
+    st.vf = visibility::compute_view_factors(st.scene->get(), body, options.directions, offset_m, options.threads);
+    if (!options.cache_dir.empty())
+      if (auto s = visibility::store_cached_view_factors(options.cache_dir, key, *st.vf); !s)
+        spdlog::warn("{}", s.message());
+  }
+
+  std::shared_ptr<BearingState> state_at(double bearing_deg, bool with_view_factors) const {
+    if (world_occluders.empty()) return base;
+    double b = std::fmod(bearing_deg, 360.0);
+    if (b < 0) b += 360.0;
+    const long long key = std::llround(b * 1e6);  // bearings equal to a micro-degree share a state
+    if (key == 0 || key == 360000000LL) return base;
+    std::lock_guard lock(mutex);
+    auto& slot = by_bearing[key];
+    if (!slot) {
+      auto st = make_state(b);
+      if (!st) throw std::runtime_error(st.message());  // the same meshes built at bearing 0: not expected
+      slot = std::move(*st);
+    }
+    if (with_view_factors) ensure_view_factors(*slot);
+    return slot;
+  }
+
+  void irradiance(const SunGeometry& sun, double bearing_deg, const sky::Components& c,
+                  const std::vector<std::uint8_t>* mask, VertexIrradiance& out) const override {
+    const std::size_t n = body.vertex_count();
+    out.resize(n);
+    if (mask && mask->size() != n) throw std::invalid_argument("PosedBody::irradiance: vertex_mask size != vertex count");
+    const bool all = !options.shortcuts;
+    const bool sun_up = sun.zenith_deg < 90.0;
+    const bool need_direct = all || (c.direct_normal_wm2 > 0 && sun_up);
+    const bool need_diffuse = all || c.diffuse_wm2 != 0;
+    const bool need_reflected = all || c.reflected_wm2 != 0;  // no ground work when E_r = 0
+    if (!need_direct && !need_diffuse && !need_reflected) return;
+    const auto st = state_at(bearing_deg, need_diffuse || need_reflected);
+    auto active = [&](std::size_t i) { return !mask || (*mask)[i]; };
+
+    if (need_direct) {
+      constexpr double kRad = std::numbers::pi / 180.0;
+      const double z = sun.zenith_deg * kRad, a = sun.azimuth_deg * kRad;
+      const Vec3 s_world{std::sin(z) * std::sin(a), std::sin(z) * std::cos(a), std::cos(z)};
+      const Vec3 s = transpose(geometry::body_to_world(bearing_deg)) * s_world;
+      std::vector<float> visible;
+      visibility::direct_visibility(st->scene->get(), body, s, offset_m, options.threads, mask, !all, visible);
+      for (std::size_t i = 0; i < n; ++i)
+        if (active(i)) out.direct_wm2[i] = c.direct_normal_wm2 * std::max(0.0, dot(Vec3(body.normals[i]), s)) * visible[i];
+    }
+    if (need_diffuse || need_reflected) {
+      const auto& vf = *st->vf;
+      for (std::size_t i = 0; i < n; ++i) {
+        if (!active(i)) continue;
+        if (need_diffuse) out.diffuse_wm2[i] = c.diffuse_wm2 * vf.f_sky[i];
+        if (need_reflected) out.reflected_wm2[i] = c.reflected_wm2 * vf.f_gnd[i];
+      }
+    }
+  }
+};
+
+Status check_body(const Mesh& m) {
+  const std::size_t n = m.vertex_count();
+  if (n == 0 || m.triangles.empty()) return make_error("PosedBody: the body mesh is empty");
+  if (m.normals.size() != n || m.vertex_area_m2.size() != n || m.vertex_zone.size() != n)
+    return make_error("PosedBody: the body mesh lacks normals, vertex areas or zones for some vertices");
+  for (const auto& t : m.triangles)
+    for (auto v : t)
+      if (v >= n) return make_error("PosedBody: a triangle index is out of range");
+  for (auto z : m.vertex_zone)
+    if (z >= m.zone_names.size()) return make_error("PosedBody: a vertex zone index is out of range");
+  return Ok{};
+}
+
+}  // namespace
+
+Result<std::shared_ptr<const PosedBody>> PosedBody::build(geometry::Mesh body, std::vector<Occluder> occluders,
+                                                          const VisibilityOptions& options) {
+  if (auto s = check_body(body); !s) return s.error();
+  if (options.directions < 1 || options.directions > (1 << 20))
+    return make_error("visibility: directions " + std::to_string(options.directions) + " is outside [1, 1048576]");
+  if (options.threads < 0) return make_error("visibility: threads must be >= 0");
+  auto device = visibility::EmbreeDevice::create(options.threads);
+  if (!device) return device.error();
+  auto pb = std::make_shared<EmbreePosedBody>();
+  pb->options = options;
+  pb->device = *device;
+  const visibility::HeadFrame head = visibility::find_head(body);
+  for (std::size_t k = 0; k < occluders.size(); ++k) {
+    auto m = visibility::occluder_mesh(occluders[k], head);
+    if (!m) return make_error("occluder " + std::to_string(k) + " (" + kind_name(occluders[k].kind) + "): " + m.message());
+    (visibility::is_world_fixed(occluders[k].kind) ? pb->world_occluders : pb->body_occluders).push_back(std::move(*m));
+  }
+  pb->offset_m = visibility::ray_offset_m(body);
+  pb->body = std::move(body);
+  auto st = pb->make_state(0.0);
+  if (!st) return st.error();
+  pb->base = std::move(*st);
+  pb->ensure_view_factors(*pb->base);
+  return std::shared_ptr<const PosedBody>(std::move(pb));
+}
+
+}  // namespace uvdose::exposure

@@ -1,0 +1,61 @@
+// The built-in parametric adult: smooth parts (ellipsoids, round cones) on a posed skeleton,
+// joined by a smooth union and meshed as one closed surface (surface nets on a grid), so no
+// buried surface exists. Stands on z = 0 facing +y; lying postures rest on z = 0, head to +y.
+#pragma once
+
+#include <memory>
+#include <span>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "engine/common/result.hpp"
+#include "engine/geometry/mesh.hpp"
+#include "engine/geometry/vec3.hpp"
+
+namespace uvdose::geometry {
+
+enum class Posture { standing, walking, sitting, kneeling, bending, lying_supine, lying_prone, arms_raised };
+
+Result<Posture> parse_posture(const std::string& name);
+std::string_view to_string(Posture posture);
+std::span<const Posture> all_postures();
+
+// Named resolutions (target vertex counts) or a plain count: coarse 2000, medium 8000,
+// standard 20000, fine 60000.
+Result<int> parse_resolution(const std::string& text);
+
+// The anatomical zones the mannequin labels, in the order of their indices in Mesh::zone_names.
+std::span<const std::string> mannequin_zone_names();
+
+struct MannequinOptions {
+  Posture posture = Posture::standing;
+  double height_m = 1.75;
+  double build = 1.0;               // girth factor: 0.7 slim .. 1.5 heavy (radii and torso widths)
+  int target_vertices = 20000;      // the mesh lands within about 15 % of it
+  double seat_height_m = 0.45;      // sitting: top of the seat above the ground
+  double trunk_flexion_deg = 75.0;  // bending: trunk angle from vertical (60-90 as in gardening)
+  int threads = 0;                  // grid evaluation threads; 0: all
+};
+
+class Mannequin {
+ public:
+  static Result<Mannequin> build(const MannequinOptions& options);
+
+  const Mesh& mesh() const& { return mesh_; }
+  Mesh&& take_mesh() && { return std::move(mesh_); }
+  // Signed distance (approximate away from the surface) of the smooth body: < 0 inside.
+  double signed_distance_m(Vec3 p) const;
+  double grid_spacing_m() const { return grid_spacing_m_; }
+
+ private:
+  struct Model;
+  std::shared_ptr<const Model> model_;
+  Mesh mesh_;
+  double grid_spacing_m_ = 0;
+};
+
+// Shorthand: the mesh of Mannequin::build.
+Result<Mesh> make_mannequin(const MannequinOptions& options);
+
+}  // namespace uvdose::geometry

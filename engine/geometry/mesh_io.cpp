@@ -1,0 +1,248 @@
+// Mesh file input through assimp and PLY output written by hand (see mesh_io.hpp).
+#include "engine/geometry/mesh_io.hpp"
+
+#include <assimp/postprocess.h>
+#include <assimp/scene.h>
+
+#include <assimp/Importer.hpp>
+#include <algorithm>
+#include <bit>
+#include <cmath>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <sstream>
+
+#include "engine/geometry/mesh_ops.hpp"
+
+namespace uvdose::geometry {
+namespace {
+
+std::string lower(std::string s) {
+  std::transform(s.begin(), s.end(), s.begin(), [](unsigned char c) { return char(std::tolower(c)); });
+  return s;
+}
+
+std::string trim(const std::string& s) {
+  const auto b = s.find_first_not_of(" \t\r\n");
+  if (b == std::string::npos) return {};
+  return s.substr(b, s.find_last_not_of(" \t\r\n") - b + 1);
+}
+
+struct Collector {
+  const aiScene* scene;
+  const MeshLoadOptions& options;
+  RawMesh raw;
+  std::map<std::string, std::uint16_t> zone_index;
+  std::size_t meshes_used = 0;
+
+  std::uint16_t zone_of(const std::string& name) {
+    auto [it, inserted] = zone_index.emplace(name, std::uint16_t(raw.zone_names.size()));
+    if (inserted) raw.zone_names.push_back(name);
+    return it->second;
+  }
+
+  bool kept(const std::string& group, const std::string& material) const {
+    if (options.keep_groups.empty()) return true;
+    for (const auto& g : options.keep_groups)
+      if (g == group || g == material) return true;
+    return false;
+  }
+
+  void visit(const aiNode* node, const aiMatrix4x4& parent) {
+    const aiMatrix4x4 world = parent * node->mTransformation;
+    const std::string group = node->mName.C_Str();
+    for (unsigned k = 0; k < node->mNumMeshes; ++k) {
+      const aiMesh* m = scene->mMeshes[node->mMeshes[k]];
+      aiString mat_name;
+      if (m->mMaterialIndex < scene->mNumMaterials) scene->mMaterials[m->mMaterialIndex]->Get(AI_MATKEY_NAME, mat_name);
+      const std::string material = mat_name.C_Str();
+      if (!kept(group, material)) continue;
+      ++meshes_used;
+      const std::string zone_name = options.zones == ZoneSource::groups      ? group
+                                    : options.zones == ZoneSource::materials ? material
+                                                                             : std::string("skin");
+      const std::uint16_t zone = zone_of(zone_name.empty() ? std::string("skin") : zone_name);
+      const auto base = std::uint32_t(raw.positions_m.size());
+      for (unsigned v = 0; v < m->mNumVertices; ++v) {
+        const aiVector3D p = world * m->mVertices[v];
+        raw.positions_m.push_back({p.x, p.y, p.z});
+        raw.vertex_zone.push_back(zone);
+      }
+      for (unsigned f = 0; f < m->mNumFaces; ++f) {
+        const aiFace& face = m->mFaces[f];
+        if (face.mNumIndices != 3) continue;  // points and lines (triangulation made the rest triangles)
+        raw.triangles.push_back({base + face.mIndices[0], base + face.mIndices[1], base + face.mIndices[2]});
+      }
+    }
+    for (unsigned c = 0; c < node->mNumChildren; ++c) visit(node->mChildren[c], world);
+  }
+};
+
+// Sidecar zones: `vertex_index,zone` rows (a header line is allowed), one per vertex.
+Status apply_zone_csv(RawMesh& raw, const std::string& path) {
+  std::ifstream in(path);
+  if (!in) return make_error(path + ": cannot open zone file");
+  std::vector<std::uint16_t> zones(raw.positions_m.size(), UINT16_MAX);
+  std::map<std::string, std::uint16_t> index;
+  std::vector<std::string> names;
+  std::string line;
+  long line_no = 0;
+  while (std::getline(in, line)) {
+    ++line_no;
+    line = trim(line);
+    if (line.empty() || line[0] == '#') continue;
+    const auto comma = line.find(',');
+    const std::string where = path + " line " + std::to_string(line_no);
+    if (comma == std::string::npos) return make_error(where + ": expected `vertex_index,zone`");
+    const std::string idx_text = trim(line.substr(0, comma));
+    const std::string zone = trim(line.substr(comma + 1));
+    if (line_no == 1 && idx_text == "vertex_index") continue;
+    char* end = nullptr;
+    const unsigned long long idx = std::strtoull(idx_text.c_str(), &end, 10);
+    if (idx_text.empty() || *end != '\0') return make_error(where + ": field 'vertex_index': '" + idx_text + "' is not an index");
+    if (idx >= zones.size())
+      return make_error(where + ": field 'vertex_index': " + idx_text + " is out of range (" +
+                        std::to_string(zones.size()) + " vertices)");
+    if (zone.empty()) return make_error(where + ": field 'zone' is empty");
+    auto [it, inserted] = index.emplace(zone, std::uint16_t(names.size()));
+    if (inserted) names.push_back(zone);
+    zones[idx] = it->second;
+  }
+  for (std::size_t i = 0; i < zones.size(); ++i)
+    if (zones[i] == UINT16_MAX) return make_error(path + ": no zone for vertex " + std::to_string(i));
+  raw.vertex_zone = std::move(zones);
+  raw.zone_names = std::move(names);
+  return Ok{};
+}
+
+}  // namespace
+
+Result<LengthUnit> parse_length_unit(const std::string& text) {
+  const std::string t = lower(text);
+  if (t == "m") return LengthUnit::m;
+  if (t == "dm") return LengthUnit::dm;
+  if (t == "cm") return LengthUnit::cm;
+  if (t == "mm") return LengthUnit::mm;
+  return make_error("unit '" + text + "': expected m, dm, cm or mm");
+}
+
+Result<UpAxis> parse_up_axis(const std::string& text) {
+  const std::string t = lower(text);
+  if (t == "z") return UpAxis::z;
+  if (t == "y") return UpAxis::y;
+  return make_error("up axis '" + text + "': expected y or z");
+}
+
+double metres_per(LengthUnit unit) {
+  switch (unit) {
+    case LengthUnit::m: return 1.0;
+    case LengthUnit::dm: return 0.1;
+    case LengthUnit::cm: return 0.01;
+    case LengthUnit::mm: return 0.001;
+  }
+  return 1.0;
+}
+
+Result<Mesh> load_mesh(const std::string& path, const MeshLoadOptions& options) {
+  const std::string ext = lower(std::filesystem::path(path).extension().string());
+  if (ext != ".ply" && ext != ".obj") return make_error(path + ": unsupported mesh format '" + ext + "' (PLY or OBJ)");
+  if (!std::filesystem::exists(path)) return make_error(path + ": no such file");
+  if (!options.zone_csv_path.empty() && ext != ".ply")
+    return make_error(path + ": a zone CSV needs a PLY file (OBJ zones come from groups or materials)");
+  Assimp::Importer importer;
+  // No JoinIdenticalVertices: it would reorder PLY vertices (the zone CSV's indices); finish_mesh merges.
+  const aiScene* scene = importer.ReadFile(path, aiProcess_Triangulate);
+  if (!scene || !scene->mRootNode) return make_error(path + ": " + importer.GetErrorString());
+
+  Collector col{scene, options, {}, {}, 0};
+  col.visit(scene->mRootNode, aiMatrix4x4());
+  if (!options.keep_groups.empty() && col.meshes_used == 0) {
+    std::string wanted;
+    for (const auto& g : options.keep_groups) wanted += (wanted.empty() ? "" : ", ") + g;
+    return make_error(path + ": none of the groups to keep (" + wanted + ") is in the file");
+  }
+  RawMesh raw = std::move(col.raw);
+  if (!options.zone_csv_path.empty())
+    if (auto s = apply_zone_csv(raw, options.zone_csv_path); !s) return s.error();
+
+  const double scale = metres_per(options.unit);
+  for (auto& p : raw.positions_m) {
+    const Vec3f f = p;
+    if (options.up == UpAxis::y) p = {float(-f[0] * scale), float(f[2] * scale), float(f[1] * scale)};
+    else p = {float(f[0] * scale), float(f[1] * scale), float(f[2] * scale)};
+  }
+  auto mesh = finish_mesh(std::move(raw), path);
+  if (!mesh) return mesh;
+  if (options.place_on_ground) {
+    const Bounds b = bounds_of(*mesh);
+    transform(*mesh, Mat3::identity(), {0, 0, -b.lo.z});
+  }
+  return mesh;
+}
+
+Status write_ply(const Mesh& mesh, const std::string& path, const PlyWriteOptions& options) {
+  const std::size_t n = mesh.vertex_count();
+  if (!options.vertex_rgb.empty() && options.vertex_rgb.size() != n)
+    return make_error(path + ": " + std::to_string(options.vertex_rgb.size()) + " colours for " + std::to_string(n) + " vertices");
+  if (!options.vertex_quality.empty() && options.vertex_quality.size() != n)
+    return make_error(path + ": " + std::to_string(options.vertex_quality.size()) + " values for " + std::to_string(n) + " vertices");
+  std::ofstream out(path, std::ios::binary);
+  if (!out) return make_error(path + ": cannot open for writing");
+  out.precision(9);
+  out << "ply\nformat " << (options.binary ? "binary_little_endian" : "ascii") << " 1.0\n";
+  out << "comment uvdose mesh: metres, Z up, facing +y\n";
+  for (std::size_t z = 0; z < mesh.zone_names.size(); ++z) out << "comment zone " << z << ' ' << mesh.zone_names[z] << '\n';
+  out << "element vertex " << n << "\n";
+  out << "property float x\nproperty float y\nproperty float z\n";
+  out << "property float nx\nproperty float ny\nproperty float nz\n";
+  if (!options.vertex_rgb.empty()) out << "property uchar red\nproperty uchar green\nproperty uchar blue\n";
+  if (!options.vertex_quality.empty()) out << "property float quality\n";
+  out << "property ushort zone\n";
+  out << "element face " << mesh.triangles.size() << "\nproperty list uchar int vertex_indices\nend_header\n";
+  auto put = [&out](const auto& v) { out.write(reinterpret_cast<const char*>(&v), sizeof v); };
+  static_assert(std::endian::native == std::endian::little, "PLY writer assumes a little-endian host");
+  for (std::size_t i = 0; i < n; ++i) {
+    const auto& p = mesh.positions_m[i];
+    const auto& nn = mesh.normals[i];
+    const std::uint16_t zone = i < mesh.vertex_zone.size() ? mesh.vertex_zone[i] : 0;
+    if (options.binary) {
+      for (float c : p) put(c);
+      for (float c : nn) put(c);
+      if (!options.vertex_rgb.empty())
+        for (auto c : options.vertex_rgb[i]) put(c);
+      if (!options.vertex_quality.empty()) put(float(options.vertex_quality[i]));
+      put(zone);
+    } else {
+      out << p[0] << ' ' << p[1] << ' ' << p[2] << ' ' << nn[0] << ' ' << nn[1] << ' ' << nn[2];
+      if (!options.vertex_rgb.empty())
+        for (auto c : options.vertex_rgb[i]) out << ' ' << int(c);
+      if (!options.vertex_quality.empty()) out << ' ' << float(options.vertex_quality[i]);
+      out << ' ' << zone << '\n';
+    }
+  }
+  for (const auto& t : mesh.triangles) {
+    if (options.binary) {
+      put(std::uint8_t(3));
+      for (auto v : t) put(std::int32_t(v));
+    } else {
+      out << "3 " << t[0] << ' ' << t[1] << ' ' << t[2] << '\n';
+    }
+  }
+  out.close();
+  if (!out) return make_error(path + ": write failed");
+  return Ok{};
+}
+
+Status write_zone_csv(const Mesh& mesh, const std::string& path) {
+  std::ofstream out(path);
+  if (!out) return make_error(path + ": cannot open for writing");
+  out << "vertex_index,zone\n";
+  for (std::size_t i = 0; i < mesh.vertex_count(); ++i) out << i << ',' << mesh.zone_names.at(mesh.vertex_zone.at(i)) << '\n';
+  out.close();
+  if (!out) return make_error(path + ": write failed");
+  return Ok{};
+}
+
+}  // namespace uvdose::geometry

@@ -1,0 +1,86 @@
+// Low-discrepancy directions for view factors: the first two Sobol dimensions (a (0,2)-sequence),
+// Owen-scrambled per vertex with Burley's hash-based nested uniform scramble, mapped to a
+// cosine-weighted hemisphere through Shirley-Chiu's concentric disk (which keeps strata compact).
+#pragma once
+
+#include <cmath>
+#include <cstdint>
+#include <numbers>
+
+#include "engine/geometry/vec3.hpp"
+
+namespace uvdose::visibility {
+
+// Bumped whenever the directions a vertex gets change: part of the view-factor cache key.
+inline constexpr std::uint32_t kSamplerVersion = 1;
+
+constexpr std::uint32_t reverse_bits(std::uint32_t x) {
+  x = ((x >> 1) & 0x55555555u) | ((x & 0x55555555u) << 1);
+  x = ((x >> 2) & 0x33333333u) | ((x & 0x33333333u) << 2);
+  x = ((x >> 4) & 0x0f0f0f0fu) | ((x & 0x0f0f0f0fu) << 4);
+  x = ((x >> 8) & 0x00ff00ffu) | ((x & 0x00ff00ffu) << 8);
+  return (x >> 16) | (x << 16);
+}
+
+// Second Sobol dimension as a bit pattern (the first is reverse_bits(i)).
+constexpr std::uint32_t sobol_dimension1(std::uint32_t i) {
+  std::uint32_t r = 0;
+  for (std::uint32_t v = 1u << 31; i; i >>= 1, v ^= v >> 1)
+    if (i & 1u) r ^= v;
+  return r;
+}
+
+constexpr std::uint32_t hash32(std::uint32_t x) {  // lowbias32 (C. Wellons)
+  x ^= x >> 16;
+  x *= 0x7feb352du;
+  x ^= x >> 15;
+  x *= 0x846ca68bu;
+  x ^= x >> 16;
+  return x;
+}
+
+// Owen scramble of a 32-bit fixed-point coordinate (Burley 2020, after Laine and Karras).
+constexpr std::uint32_t owen_scramble(std::uint32_t x, std::uint32_t seed) {
+  x = reverse_bits(x);
+  x += seed;
+  x ^= x * 0x6c50b47cu;
+  x ^= x * 0xb82f1e52u;
+  x ^= x * 0xc7afe638u;
+  x ^= x * 0x8d22f6e6u;
+  return reverse_bits(x);
+}
+
+inline float to_unit_float(std::uint32_t bits) { return float(bits >> 8) * 0x1p-24f; }  // in [0, 1)
+
+// Cosine-weighted direction in the local frame (z along the normal) for u in [0,1)^2; z > 0.
+inline void concentric_cosine_direction(float u0, float u1, float& x, float& y, float& z) {
+  const float a = 2.0f * u0 - 1.0f, b = 2.0f * u1 - 1.0f;
+  float r, phi;
+  if (a == 0.0f && b == 0.0f) {
+    r = 0.0f;
+    phi = 0.0f;
+  } else if (std::abs(a) > std::abs(b)) {
+    r = a;
+    phi = float(std::numbers::pi / 4) * (b / a);
+  } else {
+    r = b;
+    phi = float(std::numbers::pi / 2) - float(std::numbers::pi / 4) * (a / b);
+  }
+  x = r * std::cos(phi);
+  y = r * std::sin(phi);
+  z = std::sqrt(std::max(0.0f, 1.0f - x * x - y * y));
+}
+
+// Frame about a unit normal whose tangent is horizontal, so that turning a mesh about the vertical
+// turns its sample directions with it.
+struct TangentFrame {
+  geometry::Vec3 t, b, n;
+  explicit TangentFrame(geometry::Vec3 normal) : n(normal) {
+    const double h = std::hypot(n.x, n.y);
+    t = h > 1e-9 ? geometry::Vec3{-n.y / h, n.x / h, 0.0} : geometry::Vec3{1, 0, 0};
+    b = cross(n, t);
+  }
+  geometry::Vec3 to_world(double x, double y, double z) const { return t * x + b * y + n * z; }
+};
+
+}  // namespace uvdose::visibility

@@ -1,0 +1,32 @@
+// On-disk cache of view factors, keyed by a content hash of everything they depend on: the body
+// mesh (positions, normals, triangles), the occluder meshes in the body frame, the direction count,
+// the ray offset and the sampler version. A changed input gives a new key, hence a miss.
+#pragma once
+
+#include <cstdint>
+#include <optional>
+#include <span>
+#include <string>
+
+#include "engine/common/result.hpp"
+#include "engine/geometry/mesh.hpp"
+#include "engine/visibility/view_factors.hpp"
+
+namespace uvdose::visibility {
+
+struct CacheKey {
+  std::uint64_t hi = 0, lo = 0;
+  std::string hex() const;
+  bool operator==(const CacheKey&) const = default;
+};
+
+CacheKey view_factor_key(const geometry::Mesh& body, std::span<const geometry::Mesh* const> occluders,
+                         int directions, double offset_m);
+
+// The cached factors for `key` if a complete entry for `vertex_count` vertices exists.
+std::optional<ViewFactors> load_cached_view_factors(const std::string& dir, const CacheKey& key,
+                                                    std::size_t vertex_count);
+// Written to a temporary file then renamed, so readers never see half an entry.
+Status store_cached_view_factors(const std::string& dir, const CacheKey& key, const ViewFactors& vf);
+
+}  // namespace uvdose::visibility

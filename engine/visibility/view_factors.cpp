@@ -1,0 +1,212 @@
+// Ray casting for view factors and direct visibility with batched Embree queries (rtcOccluded1M).
+#include "engine/visibility/view_factors.hpp"
+
+#include <algorithm>
+#include <atomic>
+#include <cmath>
+#include <limits>
+#include <numbers>
+
+#include "engine/common/parallel.hpp"
+#include "engine/visibility/sampling.hpp"
+
+namespace uvdose::visibility {
+namespace {
+
+using geometry::Vec3;
+constexpr std::size_t kStream = 256;  // rays per rtcOccluded1M call
+constexpr float kInf = std::numeric_limits<float>::infinity();
+
+enum class Seen { sky, ground, blocked };
+
+void set_ray(RTCRay& r, const Vec3& o, const Vec3& d, float tfar) {
+  r.org_x = float(o.x);
+  r.org_y = float(o.y);
+  r.org_z = float(o.z);
+  r.tnear = 0.0f;
+  r.dir_x = float(d.x);
+  r.dir_y = float(d.y);
+  r.dir_z = float(d.z);
+  r.time = 0.0f;
+  r.tfar = tfar;
+  r.mask = 0xffffffffu;
+  r.id = 0;
+  r.flags = 0;
+}
+
+// Distance to the ground plane along d from o (o.z > 0), infinite for rays that do not descend.
+float ground_distance(const Vec3& o, const Vec3& d) { return d.z < 0 ? float(o.z / -d.z) : kInf; }
+
+Vec3 origin_of(const geometry::Mesh& mesh, std::size_t v, double offset_m) {
+  return Vec3(mesh.positions_m[v]) + Vec3(mesh.normals[v]) * offset_m;
+}
+
+// Shoots `count` rays from o along dirs and classifies each; a vertex under the ground sees only ground.
+struct StreamTracer {
+  RTCScene scene;
+  RTCIntersectContext context;
+  std::vector<RTCRay> rays = std::vector<RTCRay>(kStream);
+  explicit StreamTracer(RTCScene s, RTCIntersectContextFlags flags) : scene(s) {
+    rtcInitIntersectContext(&context);
+    context.flags = flags;
+  }
+  void trace(std::size_t count) { rtcOccluded1M(scene, &context, rays.data(), unsigned(count), sizeof(RTCRay)); }
+  bool blocked(std::size_t j) const { return rays[j].tfar == -kInf; }
+};
+
+}  // namespace
+
+double ray_offset_m(const geometry::Mesh& mesh) {
+  Vec3 lo{1e300, 1e300, 1e300}, hi{-1e300, -1e300, -1e300};
+  double far = 0;
+  for (const auto& p : mesh.positions_m) {
+    const Vec3 v(p);
+    lo = {std::min(lo.x, v.x), std::min(lo.y, v.y), std::min(lo.z, v.z)};
+    hi = {std::max(hi.x, v.x), std::max(hi.y, v.y), std::max(hi.z, v.z)};
+    far = std::max({far, std::abs(v.x), std::abs(v.y), std::abs(v.z)});
+  }
+  return 1e-4 * std::max({length(hi - lo), far, 1e-3});
+}
+
+ViewFactors compute_view_factors(RTCScene scene, const geometry::Mesh& mesh, int directions, double offset_m,
+                                 int threads, const std::vector<std::uint8_t>* mask) {
+  const std::size_t n = mesh.vertex_count();
+  ViewFactors vf;
+  vf.f_sky.assign(n, 0.0f);
+  vf.f_gnd.assign(n, 0.0f);
+  const auto count = std::uint32_t(std::max(directions, 1));
+  parallel_for(n, threads, 64, [&](std::size_t begin, std::size_t end) {
+    StreamTracer tracer(scene, RTC_INTERSECT_CONTEXT_FLAG_INCOHERENT);
+    std::vector<float> dir_z(kStream);
+    for (std::size_t v = begin; v < end; ++v) {
+      if (mask && !(*mask)[v]) continue;
+      const Vec3 o = origin_of(mesh, v, offset_m);
+      if (o.z <= 0) {  // under the ground plane: nothing but ground
+        vf.f_gnd[v] = 1.0f;
+        continue;
+      }
+      const TangentFrame frame(Vec3(mesh.normals[v]));
+      const std::uint32_t seed0 = hash32(std::uint32_t(v) * 2u + 0x9e3779b9u), seed1 = hash32(seed0 ^ 0x85ebca6bu);
+      std::uint32_t sky = 0, ground = 0;
+      for (std::uint32_t i0 = 0; i0 < count; i0 += kStream) {
+        const std::uint32_t m = std::min<std::uint32_t>(kStream, count - i0);
+        for (std::uint32_t j = 0; j < m; ++j) {
+          const std::uint32_t i = i0 + j;
+          float x, y, z;
+          concentric_cosine_direction(to_unit_float(owen_scramble(reverse_bits(i), seed0)),
+                                      to_unit_float(owen_scramble(sobol_dimension1(i), seed1)), x, y, z);
+          const Vec3 d = frame.to_world(x, y, z);
+          set_ray(tracer.rays[j], o, d, ground_distance(o, d));
+          dir_z[j] = float(d.z);
+        }
+        tracer.trace(m);
+        for (std::uint32_t j = 0; j < m; ++j) {
+          if (tracer.blocked(j)) continue;
+          if (dir_z[j] < 0) ++ground;
+          else ++sky;
+        }
+      }
+      vf.f_sky[v] = float(double(sky) / count);
+      vf.f_gnd[v] = float(double(ground) / count);
+    }
+  });
+  return vf;
+}
+
+ViewFactors compute_view_factors_grid(RTCScene scene, const geometry::Mesh& mesh, int cells_per_hemisphere,
+                                      double offset_m, int threads) {
+  // Rings of equal zenith width and 4 x rings sectors of equal azimuth width, on both hemispheres.
+  const int rings = std::max(1, int(std::lround(std::sqrt(cells_per_hemisphere / 4.0))));
+  const int sectors = std::max(4, cells_per_hemisphere / rings);
+  struct Cell {
+    Vec3 dir;
+    double solid_angle;
+  };
+  std::vector<Cell> cells;
+  const double dtheta = std::numbers::pi / 2 / rings, dphi = 2 * std::numbers::pi / sectors;
+  for (int ring = 0; ring < 2 * rings; ++ring) {
+    const double t0 = ring * dtheta, t1 = t0 + dtheta;
+    const double omega = (std::cos(t0) - std::cos(t1)) * dphi;
+    for (int s = 0; s < sectors; ++s) {
+      const double p0 = s * dphi, p1 = p0 + dphi;
+      // Barycentre of the cell on the sphere: integral of the direction over the cell, normalised.
+      const double st = 0.5 * ((t1 - t0) - (std::sin(t1) * std::cos(t1) - std::sin(t0) * std::cos(t0)));
+      const double ct = 0.5 * (std::sin(t1) * std::sin(t1) - std::sin(t0) * std::sin(t0));
+      const Vec3 c{st * (std::sin(p1) - std::sin(p0)), st * (std::cos(p0) - std::cos(p1)), ct * dphi};
+      cells.push_back({normalize(c), omega});
+    }
+  }
+  const std::size_t n = mesh.vertex_count();
+  ViewFactors vf;
+  vf.f_sky.assign(n, 0.0f);
+  vf.f_gnd.assign(n, 0.0f);
+  parallel_for(n, threads, 64, [&](std::size_t begin, std::size_t end) {
+    StreamTracer tracer(scene, RTC_INTERSECT_CONTEXT_FLAG_INCOHERENT);
+    std::vector<double> weight(kStream);
+    std::vector<float> dir_z(kStream);
+    for (std::size_t v = begin; v < end; ++v) {
+      const Vec3 nrm(mesh.normals[v]);
+      const Vec3 o = origin_of(mesh, v, offset_m);
+      if (o.z <= 0) {
+        vf.f_gnd[v] = 1.0f;
+        continue;
+      }
+      double sky = 0, ground = 0;
+      std::size_t m = 0;
+      auto flush = [&] {
+        tracer.trace(m);
+        for (std::size_t j = 0; j < m; ++j) {
+          if (tracer.blocked(j)) continue;
+          (dir_z[j] < 0 ? ground : sky) += weight[j];
+        }
+        m = 0;
+      };
+      for (const Cell& c : cells) {
+        const double cosine = dot(nrm, c.dir);
+        if (cosine <= 0) continue;
+        set_ray(tracer.rays[m], o, c.dir, ground_distance(o, c.dir));
+        weight[m] = cosine * c.solid_angle / std::numbers::pi;
+        dir_z[m] = float(c.dir.z);
+        if (++m == kStream) flush();
+      }
+      if (m) flush();
+      vf.f_sky[v] = float(sky);
+      vf.f_gnd[v] = float(ground);
+    }
+  });
+  return vf;
+}
+
+std::size_t direct_visibility(RTCScene scene, const geometry::Mesh& mesh, Vec3 to_sun, double offset_m, int threads,
+                              const std::vector<std::uint8_t>* mask, bool cull_facing_away, std::vector<float>& visible) {
+  const std::size_t n = mesh.vertex_count();
+  visible.assign(n, 0.0f);
+  std::atomic<std::size_t> cast{0};
+  parallel_for(n, threads, 2048, [&](std::size_t begin, std::size_t end) {
+    // All rays share one direction: coherent streams let Embree trace them as packets.
+    StreamTracer tracer(scene, RTC_INTERSECT_CONTEXT_FLAG_COHERENT);
+    std::vector<std::uint32_t> vertex(kStream);
+    std::size_t m = 0, local_cast = 0;
+    auto flush = [&] {
+      tracer.trace(m);
+      for (std::size_t j = 0; j < m; ++j) visible[vertex[j]] = tracer.blocked(j) ? 0.0f : 1.0f;
+      local_cast += m;
+      m = 0;
+    };
+    for (std::size_t v = begin; v < end; ++v) {
+      if (mask && !(*mask)[v]) continue;
+      const Vec3 nrm(mesh.normals[v]);
+      if (cull_facing_away && dot(nrm, to_sun) <= 0) continue;
+      const Vec3 o = origin_of(mesh, v, offset_m);
+      if (o.z <= 0 || to_sun.z <= 0) continue;  // the ground plane hides the sun
+      set_ray(tracer.rays[m], o, to_sun, kInf);
+      vertex[m] = std::uint32_t(v);
+      if (++m == kStream) flush();
+    }
+    if (m) flush();
+    cast += local_cast;
+  });
+  return cast;
+}
+
+}  // namespace uvdose::visibility

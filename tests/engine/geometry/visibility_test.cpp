@@ -1,0 +1,193 @@
+// View factors and direct visibility against analytic oracles: convex shapes, a pit, a street
+// canyon, sphere and cylinder direct means; thread-count independence and the n.s culling.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <numbers>
+
+#include "engine/visibility/embree_scene.hpp"
+#include "engine/visibility/view_factors.hpp"
+#include "tests/engine/geometry/test_meshes.hpp"
+
+namespace uvdose::visibility {
+namespace {
+
+using geometry::Mesh;
+using geometry::Vec3;
+namespace gt = geometry::testing;
+constexpr double kPi = std::numbers::pi;
+
+// Owen-scrambled (0,m,2)-nets have a variance at most e times the Monte Carlo variance p(1-p)/N
+// (Owen 1997), so a 6-sigma bound per vertex is 6 sqrt(e p (1-p) / N); for the mean of V vertices with
+// independent scrambles, divide by sqrt(V).
+double vertex_tolerance(double p, int n) { return 6.0 * std::sqrt(std::numbers::e * std::max(p * (1 - p), 1.0 / n) / n); }
+
+std::shared_ptr<EmbreeDevice> device() {
+  static auto d = EmbreeDevice::create(2).value();
+  return d;
+}
+
+std::unique_ptr<RayScene> scene_of(std::initializer_list<const Mesh*> meshes) {
+  std::vector<const Mesh*> v(meshes);
+  return RayScene::build(device(), v).value();
+}
+
+// Every vertex of a convex mesh: F_sky = (1 + cos b)/2, F_gnd = (1 - cos b)/2 with b the normal's tilt,
+// and no ray may hit the mesh itself (F_sky + F_gnd == 1 exactly: zero self-occlusion).
+void expect_convex_oracle(const Mesh& mesh, int n) {
+  auto scene = scene_of({&mesh});
+  const auto vf = compute_view_factors(scene->get(), mesh, n, ray_offset_m(mesh), 2);
+  double sum_err = 0;
+  for (std::size_t i = 0; i < mesh.vertex_count(); ++i) {
+    const double cosb = mesh.normals[i][2];
+    const double sky = (1 + cosb) / 2;
+    ASSERT_EQ(vf.f_sky[i] + vf.f_gnd[i], 1.0f) << "self-occlusion at vertex " << i;
+    ASSERT_NEAR(vf.f_sky[i], sky, vertex_tolerance(sky, n)) << "vertex " << i;
+    ASSERT_NEAR(vf.f_gnd[i], 1 - sky, vertex_tolerance(sky, n)) << "vertex " << i;
+    sum_err += vf.f_sky[i] - sky;
+  }
+  const double v = double(mesh.vertex_count());
+  EXPECT_NEAR(sum_err / v, 0.0, vertex_tolerance(0.5, n) / std::sqrt(v));
+}
+
+TEST(ViewFactors, SphereMatchesTiltedPlaneFormulaWithoutSelfOcclusion) {
+  expect_convex_oracle(gt::icosphere(3, 0.5, {0, 0, 1}), 256);
+}
+
+TEST(ViewFactors, CubeMatchesTiltedPlaneFormulaWithoutSelfOcclusion) {
+  expect_convex_oracle(gt::cube(0.8, 6, {-0.4, -0.4, 0.3}), 256);
+}
+
+TEST(ViewFactors, TiltedPlanesMatchFormula) {
+  for (double tilt : {0.0, 30.0, 60.0, 90.0, 135.0}) {
+    SCOPED_TRACE(tilt);
+    expect_convex_oracle(gt::tilted_plane(1.0, 8, tilt, {0, 0, 2}), 1024);
+  }
+}
+
+TEST(ViewFactors, PitFloorSeesDiscOfSky) {
+  // Floor point of a pit of radius R and depth H: F_sky = R^2 / (R^2 + H^2); built above the ground as an
+  // open tube standing on z = 0 around a tiny upward-facing plate.
+  const double r = 1.0, h = 1.5;
+  const Mesh wall = gt::tube(r, 0.0, h, 256, 4, true);
+  const Mesh floor = gt::tilted_plane(0.002, 2, 0, {0, 0, 1e-3});
+  auto scene = scene_of({&wall});
+  const int n = 65536;
+  const auto vf = compute_view_factors(scene->get(), floor, n, ray_offset_m(floor), 2);
+  const double expected = r * r / (r * r + h * h);  // the plate sits 1 mm above the floor: negligible
+  for (std::size_t i = 0; i < floor.vertex_count(); ++i) {
+    EXPECT_NEAR(vf.f_sky[i], expected, vertex_tolerance(expected, n)) << i;
+    EXPECT_EQ(vf.f_gnd[i], 0.0f);
+  }
+}
+
+TEST(ViewFactors, StreetCanyonFloorMatchesTwoDimensionalFormula) {
+  // Walls 400 m long at 1 m (2 m high) and 2 m (1 m high) either side: F_sky = (cos a1 + cos a2) / 2.
+  geometry::RawMesh raw;
+  auto wall = [&](double x, double height) {
+    const auto b = std::uint32_t(raw.positions_m.size());
+    for (auto [y, z] : {std::pair{-200.0, 0.0}, {200.0, 0.0}, {200.0, height}, {-200.0, height}})
+      raw.positions_m.push_back(Vec3{x, y, z}.to_float());
+    raw.triangles.push_back({b, b + 1, b + 2});
+    raw.triangles.push_back({b, b + 2, b + 3});
+  };
+  wall(-1.0, 2.0);
+  wall(2.0, 1.0);
+  const Mesh walls = gt::finished(std::move(raw));
+  const Mesh floor = gt::tilted_plane(0.002, 2, 0, {0, 0, 1e-3});
+  auto scene = scene_of({&walls});
+  const int n = 65536;
+  const auto vf = compute_view_factors(scene->get(), floor, n, ray_offset_m(floor), 2);
+  const double a1 = std::atan2(2.0, 1.0), a2 = std::atan2(1.0, 2.0);
+  // 3-D walls of finite length L at distance d miss about d / L of the 2-D blockage: < 0.005 here.
+  const double expected = (std::cos(a1) + std::cos(a2)) / 2;
+  for (std::size_t i = 0; i < floor.vertex_count(); ++i)
+    EXPECT_NEAR(vf.f_sky[i], expected, vertex_tolerance(expected, n) + 0.005) << i;
+}
+
+// Area-weighted mean of max(0, n.s) V(s) over the vertices selected by `use`.
+template <class Use>
+double mean_direct(const Mesh& m, Vec3 s, Use use, bool cull, int threads = 2) {
+  auto scene = scene_of({&m});
+  std::vector<float> vis;
+  direct_visibility(scene->get(), m, s, ray_offset_m(m), threads, nullptr, cull, vis);
+  double num = 0, den = 0;
+  for (std::size_t i = 0; i < m.vertex_count(); ++i) {
+    if (!use(i)) continue;
+    num += m.vertex_area_m2[i] * std::max(0.0, dot(Vec3(m.normals[i]), s)) * vis[i];
+    den += m.vertex_area_m2[i];
+  }
+  return num / den;
+}
+
+Vec3 sun(double zenith_deg, double azimuth_deg) {
+  const double z = zenith_deg * kPi / 180, a = azimuth_deg * kPi / 180;
+  return {std::sin(z) * std::sin(a), std::sin(z) * std::cos(a), std::cos(z)};
+}
+
+TEST(DirectVisibility, SphereMeanIsQuarterOfDirectNormal) {
+  const Mesh s = gt::icosphere(4, 0.5, {0, 0, 1});
+  // Faceting of a level-4 icosphere (2562 vertices) moves the mean by well under 0.3 %.
+  for (double z : {0.0, 35.0, 70.0}) {
+    EXPECT_NEAR(mean_direct(s, sun(z, 120), [](auto) { return true; }, true), 0.25, 0.25 * 3e-3);
+  }
+}
+
+TEST(DirectVisibility, VerticalCylinderSideMeanIsSinZenithOverPi) {
+  const Mesh t = gt::tube(0.3, 0.5, 1.5, 180, 8);
+  for (double z : {20.0, 50.0, 80.0}) {
+    // 180 facets: the mean of max(0, cos) over the polygon differs from 1/pi by < 1e-4 relative.
+    const double expected = std::sin(z * kPi / 180) / kPi;
+    EXPECT_NEAR(mean_direct(t, sun(z, 33), [](auto) { return true; }, true), expected, expected * 1e-3);
+  }
+}
+
+TEST(DirectVisibility, CullingFacingAwayChangesNothing) {
+  const Mesh s = gt::icosphere(3, 0.5, {0, 0, 1});
+  const Mesh t = gt::tube(0.2, 0.0, 2.0, 64, 8);
+  auto scene = scene_of({&s, &t});
+  Mesh both = s;
+  geometry::append(both, t);
+  for (double z : {10.0, 60.0, 89.0, 95.0}) {
+    std::vector<float> culled, full;
+    const auto n_culled = direct_visibility(scene->get(), both, sun(z, 200), ray_offset_m(both), 2, nullptr, true, culled);
+    const auto n_full = direct_visibility(scene->get(), both, sun(z, 200), ray_offset_m(both), 2, nullptr, false, full);
+    for (std::size_t i = 0; i < both.vertex_count(); ++i) {
+      const double c = std::max(0.0, dot(Vec3(both.normals[i]), sun(z, 200)));
+      ASSERT_EQ(c * culled[i], c * full[i]) << i;
+    }
+    if (z < 90) {
+      EXPECT_LT(n_culled, n_full);
+    }
+  }
+}
+
+TEST(ViewFactors, OneThreadEqualsManyThreads) {
+  const Mesh s = gt::icosphere(3, 0.5, {0, 0, 1});
+  const Mesh t = gt::tube(0.2, 0.0, 2.0, 64, 8);
+  Mesh both = s;
+  geometry::append(both, t);
+  auto scene = scene_of({&both});
+  const auto one = compute_view_factors(scene->get(), both, 128, ray_offset_m(both), 1);
+  const auto four = compute_view_factors(scene->get(), both, 128, ray_offset_m(both), 4);
+  EXPECT_EQ(one.f_sky, four.f_sky);
+  EXPECT_EQ(one.f_gnd, four.f_gnd);
+  std::vector<float> v1, v4;
+  direct_visibility(scene->get(), both, sun(40, 10), ray_offset_m(both), 1, nullptr, true, v1);
+  direct_visibility(scene->get(), both, sun(40, 10), ray_offset_m(both), 4, nullptr, true, v4);
+  EXPECT_EQ(v1, v4);
+}
+
+TEST(ViewFactors, GridBaselineAgreesOnPlanes) {
+  // The paper's grid method is biased by cell size; on a tilted plane 1024 cells stay within 0.02.
+  for (double tilt : {0.0, 45.0, 90.0}) {
+    const Mesh p = gt::tilted_plane(1.0, 2, tilt, {0, 0, 2});
+    auto scene = scene_of({&p});
+    const auto vf = compute_view_factors_grid(scene->get(), p, 1024, ray_offset_m(p), 1);
+    const double sky = (1 + std::cos(tilt * kPi / 180)) / 2;
+    for (std::size_t i = 0; i < p.vertex_count(); ++i) EXPECT_NEAR(vf.f_sky[i], sky, 0.02) << tilt;
+  }
+}
+
+}  // namespace
+}  // namespace uvdose::visibility
