@@ -3,6 +3,8 @@ configure_file(version.hpp.in ${CMAKE_CURRENT_BINARY_DIR}/generated/daemon/versi
 
 add_library(uvdose_cli STATIC
   cli/cmd_sun.cpp
+  cli/cmd_mannequin.cpp
+  cli/cmd_viewfactors.cpp
   config/station_config.cpp
 )
 target_include_directories(uvdose_cli PUBLIC ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/generated)

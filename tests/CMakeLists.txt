@@ -20,8 +20,12 @@ add_test(NAME cli.uvdosed_version COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/uvdose
 # Geometry side of issue 3: meshes, mannequin, Embree visibility, PosedBody, renders.
 add_executable(geometry_tests
   engine/geometry/visibility_test.cpp
+  engine/geometry/mesh_io_test.cpp
+  engine/geometry/mannequin_test.cpp
+  engine/geometry/posed_body_test.cpp
 )
 target_include_directories(geometry_tests PRIVATE ${PROJECT_SOURCE_DIR})
 target_link_libraries(geometry_tests PRIVATE uvdose_engine GTest::gtest_main)
 target_compile_definitions(geometry_tests PRIVATE UVDOSE_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data")
 gtest_discover_tests(geometry_tests DISCOVERY_TIMEOUT 60)
+add_test(NAME cli.geometry COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/geometry_cli_test.sh $<TARGET_FILE:uvdose>)

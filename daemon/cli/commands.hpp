@@ -12,5 +12,7 @@ namespace uvdose::cli {
 using Runner = std::function<int()>;
 
 void register_sun(CLI::App& app, Runner& run);
+void register_mannequin(CLI::App& app, Runner& run);
+void register_viewfactors(CLI::App& app, Runner& run);
 
 }  // namespace uvdose::cli

@@ -1,0 +1,96 @@
+// `uvdose viewfactors`: per-vertex sky and ground view factors of a mesh file or a mannequin posture, as CSV.
+#include <cstdio>
+#include <iostream>
+
+#include "daemon/cli/commands.hpp"
+#include "engine/exposure/posed_body.hpp"
+#include "engine/geometry/mannequin.hpp"
+#include "engine/geometry/mesh_io.hpp"
+
+namespace uvdose::cli {
+namespace {
+
+struct ViewFactorCliOptions {
+  std::string mesh_path, posture, units = "m", up = "z", zones_csv, resolution = "standard", cache_dir;
+  std::vector<std::string> keep_groups;
+  int directions = 256, threads = 0;
+  bool csv = false, on_ground = false;
+};
+
+int run_viewfactors(const ViewFactorCliOptions& o) {
+  auto fail = [](const std::string& m) { return std::cerr << "uvdose viewfactors: " << m << "\n", 1; };
+  if (o.mesh_path.empty() == o.posture.empty()) return fail("give exactly one of --mesh and --posture");
+  if (!o.csv) return fail("--csv is the only output format");
+  geometry::Mesh mesh;
+  if (!o.mesh_path.empty()) {
+    geometry::MeshLoadOptions lo;
+    auto unit = geometry::parse_length_unit(o.units);
+    if (!unit) return fail("--units: " + unit.message());
+    auto up = geometry::parse_up_axis(o.up);
+    if (!up) return fail("--up: " + up.message());
+    lo.unit = *unit;
+    lo.up = *up;
+    lo.zone_csv_path = o.zones_csv;
+    lo.keep_groups = o.keep_groups;
+    lo.place_on_ground = o.on_ground;
+    auto m = geometry::load_mesh(o.mesh_path, lo);
+    if (!m) return fail(m.message());
+    mesh = std::move(*m);
+  } else {
+    auto posture = geometry::parse_posture(o.posture);
+    if (!posture) return fail("--posture: " + posture.message());
+    auto res = geometry::parse_resolution(o.resolution);
+    if (!res) return fail("--resolution: " + res.message());
+    geometry::MannequinOptions mo;
+    mo.posture = *posture;
+    mo.target_vertices = *res;
+    mo.threads = o.threads;
+    auto m = geometry::make_mannequin(mo);
+    if (!m) return fail(m.message());
+    mesh = std::move(*m);
+  }
+  exposure::VisibilityOptions vo;
+  vo.directions = o.directions;
+  vo.threads = o.threads;
+  vo.cache_dir = o.cache_dir;
+  auto body = exposure::PosedBody::build(std::move(mesh), {}, vo);
+  if (!body) return fail(body.message());
+  const auto& m = (*body)->mesh();
+  const auto sky = (*body)->f_sky();
+  const auto gnd = (*body)->f_gnd();
+  std::string out = "x,y,z,nx,ny,nz,zone,f_sky,f_gnd\n";
+  char line[256];
+  for (std::size_t i = 0; i < m.vertex_count(); ++i) {
+    const auto& p = m.positions_m[i];
+    const auto& n = m.normals[i];
+    std::snprintf(line, sizeof line, "%.6f,%.6f,%.6f,%.5f,%.5f,%.5f,", p[0], p[1], p[2], n[0], n[1], n[2]);
+    out += line;
+    out += m.zone_names[m.vertex_zone[i]];
+    std::snprintf(line, sizeof line, ",%.6f,%.6f\n", sky[i], gnd[i]);
+    out += line;
+  }
+  std::cout << out;
+  return std::cout.good() ? 0 : 1;
+}
+
+}  // namespace
+
+void register_viewfactors(CLI::App& app, Runner& run) {
+  auto opt = std::make_shared<ViewFactorCliOptions>();
+  auto* sub = app.add_subcommand("viewfactors", "per-vertex F_sky and F_gnd of a mesh or a mannequin posture (CSV)");
+  sub->add_option("--mesh", opt->mesh_path, "PLY or OBJ body mesh");
+  sub->add_option("--units", opt->units, "mesh length unit: m, dm, cm, mm")->capture_default_str();
+  sub->add_option("--up", opt->up, "mesh up axis: z, or y (Y up, facing +Z)")->capture_default_str();
+  sub->add_option("--zones", opt->zones_csv, "sidecar vertex_index,zone CSV (PLY)");
+  sub->add_option("--keep-group", opt->keep_groups, "keep only these OBJ groups or materials (repeatable)");
+  sub->add_flag("--on-ground", opt->on_ground, "translate the mesh so that its lowest point is at z = 0");
+  sub->add_option("--posture", opt->posture, "use the built-in mannequin in this posture");
+  sub->add_option("--resolution", opt->resolution, "mannequin resolution")->capture_default_str();
+  sub->add_option("--directions", opt->directions, "cosine-weighted directions per vertex")->capture_default_str();
+  sub->add_option("--threads", opt->threads, "threads (0: all)")->capture_default_str();
+  sub->add_option("--cache-dir", opt->cache_dir, "on-disk view-factor cache");
+  sub->add_flag("--csv", opt->csv, "print x,y,z,nx,ny,nz,zone,f_sky,f_gnd per vertex");
+  sub->callback([&run, opt] { run = [opt] { return run_viewfactors(*opt); }; });
+}
+
+}  // namespace uvdose::cli
