@@ -2,3 +2,7 @@
 find_package(benchmark REQUIRED)
 add_executable(bench_solar bench_solar.cpp)
 target_link_libraries(bench_solar PRIVATE uvdose_engine benchmark::benchmark)
+
+# Exposure geometry (issue 3): view-factor error against run time, direct visibility throughput.
+add_executable(bench_geometry bench_geometry.cpp)
+target_link_libraries(bench_geometry PRIVATE uvdose_engine)

@@ -1,0 +1,135 @@
+// Exposure geometry benchmarks: view-factor error against run time (Owen-scrambled Sobol vs the paper's
+// hemisphere grid, against a 65,536-direction reference) on the standing mannequin at about 20k vertices,
+// and direct-sun visibility on one core against a plain rtcOccluded1 loop. Prints markdown tables.
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <limits>
+#include <numbers>
+#include <string>
+#include <vector>
+
+#include "engine/geometry/mannequin.hpp"
+#include "engine/visibility/embree_scene.hpp"
+#include "engine/visibility/view_factor_cache.hpp"
+#include "engine/visibility/view_factors.hpp"
+
+namespace {
+
+using namespace uvdose;
+using geometry::Vec3;
+using Clock = std::chrono::steady_clock;
+
+double seconds_since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
+
+struct Errors {
+  double rms_sky, max_sky, rms_gnd, max_gnd;
+};
+Errors errors(const visibility::ViewFactors& a, const visibility::ViewFactors& ref) {
+  Errors e{0, 0, 0, 0};
+  const std::size_t n = ref.f_sky.size();
+  for (std::size_t i = 0; i < n; ++i) {
+    const double ds = a.f_sky[i] - ref.f_sky[i], dg = a.f_gnd[i] - ref.f_gnd[i];
+    e.rms_sky += ds * ds, e.rms_gnd += dg * dg;
+    e.max_sky = std::max(e.max_sky, std::abs(ds)), e.max_gnd = std::max(e.max_gnd, std::abs(dg));
+  }
+  e.rms_sky = std::sqrt(e.rms_sky / n), e.rms_gnd = std::sqrt(e.rms_gnd / n);
+  return e;
+}
+
+template <class F>
+double best_time(int repeats, F&& f) {
+  double best = std::numeric_limits<double>::infinity();
+  for (int r = 0; r < repeats; ++r) {
+    const auto t0 = Clock::now();
+    f();
+    best = std::min(best, seconds_since(t0));
+  }
+  return best;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  // The reference is cached on disk: the first argument that is not a --flag names the directory.
+  std::string cache_dir = "build/bench/vf-cache";
+  for (int i = 1; i < argc; ++i)
+    if (std::string(argv[i]).rfind("--", 0) != 0) cache_dir = argv[i];
+  const int threads = 2;
+  geometry::MannequinOptions mo;
+  mo.target_vertices = 20000;
+  const geometry::Mesh mesh = geometry::make_mannequin(mo).value();
+  auto device = visibility::EmbreeDevice::create(threads).value();
+  std::vector<const geometry::Mesh*> meshes{&mesh};
+  auto scene = visibility::RayScene::build(device, meshes).value();
+  const double offset = visibility::ray_offset_m(mesh);
+  std::printf("Standing mannequin: %zu vertices, %zu triangles; %d threads\n\n", mesh.vertex_count(), mesh.triangles.size(),
+              threads);
+
+  // Reference: 65,536 directions per vertex, cached on disk (it takes minutes).
+  const int kReference = 65536;
+  const auto key = visibility::view_factor_key(mesh, {}, kReference, offset);
+  visibility::ViewFactors ref;
+  if (auto cached = visibility::load_cached_view_factors(cache_dir, key, mesh.vertex_count())) {
+    ref = std::move(*cached);
+    std::printf("reference: %d directions (from cache)\n\n", kReference);
+  } else {
+    const auto t0 = Clock::now();
+    ref = visibility::compute_view_factors(scene->get(), mesh, kReference, offset, threads);
+    std::printf("reference: %d directions in %.1f s\n\n", kReference, seconds_since(t0));
+    (void)visibility::store_cached_view_factors(cache_dir, key, ref);
+  }
+
+  std::printf("| N | method | rays/vertex | time (s, %d threads) | RMS F_sky | max F_sky | RMS F_gnd | max F_gnd |\n", threads);
+  std::printf("|---:|---|---:|---:|---:|---:|---:|---:|\n");
+  for (int n = 16; n <= 4096; n *= 2) {
+    visibility::ViewFactors qmc, grid;
+    const int repeats = n <= 512 ? 3 : 1;
+    const double tq = best_time(repeats, [&] { qmc = visibility::compute_view_factors(scene->get(), mesh, n, offset, threads); });
+    const Errors eq = errors(qmc, ref);
+    std::printf("| %d | Sobol+Owen, cosine | %d | %.3f | %.4f | %.4f | %.4f | %.4f |\n", n, n, tq, eq.rms_sky, eq.max_sky,
+                eq.rms_gnd, eq.max_gnd);
+    const double tg = best_time(repeats, [&] { grid = visibility::compute_view_factors_grid(scene->get(), mesh, n, offset, threads); });
+    const Errors eg = errors(grid, ref);
+    std::printf("| %d | paper grid (barycentres) | ~%d | %.3f | %.4f | %.4f | %.4f | %.4f |\n", n, n, tg, eg.rms_sky, eg.max_sky,
+                eg.rms_gnd, eg.max_gnd);
+    std::fflush(stdout);
+  }
+
+  // Direct visibility on one core for one sun direction (zenith 40 deg, azimuth 150 deg).
+  const double z = 40 * std::numbers::pi / 180, a = 150 * std::numbers::pi / 180;
+  const Vec3 s{std::sin(z) * std::sin(a), std::sin(z) * std::cos(a), std::cos(z)};
+  std::vector<float> vis;
+  std::size_t rays = 0;
+  const double td = best_time(50, [&] { rays = visibility::direct_visibility(scene->get(), mesh, s, offset, 1, nullptr, true, vis); });
+  // The same rays through a plain rtcOccluded1 loop.
+  std::vector<RTCRay> plain;
+  for (std::size_t i = 0; i < mesh.vertex_count(); ++i) {
+    const Vec3 nrm(mesh.normals[i]);
+    if (dot(nrm, s) <= 0) continue;
+    const Vec3 o = Vec3(mesh.positions_m[i]) + nrm * offset;
+    RTCRay r{};
+    r.org_x = float(o.x), r.org_y = float(o.y), r.org_z = float(o.z);
+    r.dir_x = float(s.x), r.dir_y = float(s.y), r.dir_z = float(s.z);
+    r.tfar = std::numeric_limits<float>::infinity();
+    r.mask = 0xffffffffu;
+    plain.push_back(r);
+  }
+  std::size_t blocked = 0;
+  const double tp = best_time(50, [&] {
+    RTCIntersectContext ctx;
+    rtcInitIntersectContext(&ctx);
+    blocked = 0;
+    for (RTCRay r : plain) {
+      rtcOccluded1(scene->get(), &ctx, &r);
+      blocked += r.tfar < 0;
+    }
+  });
+  std::printf("\n| direct visibility, 1 core | rays | time (ms) | rays/s |\n|---|---:|---:|---:|\n");
+  std::printf("| direct_visibility (n.s culling, rtcOccluded1M coherent streams) | %zu | %.3f | %.3g |\n", rays, td * 1e3, rays / td);
+  std::printf("| plain rtcOccluded1 loop, same rays | %zu | %.3f | %.3g |\n", plain.size(), tp * 1e3, plain.size() / tp);
+  std::printf("\n(%zu of the plain loop's rays blocked)\n", blocked);
+  return 0;
+}
