@@ -14,5 +14,7 @@ using Runner = std::function<int()>;
 void register_sun(CLI::App& app, Runner& run);
 // `uvdose expose` (cmd_expose.cpp): linked once the geometry side's mannequin provider lands.
 void register_expose(CLI::App& app, Runner& run);
+void register_mannequin(CLI::App& app, Runner& run);
+void register_viewfactors(CLI::App& app, Runner& run);
 
 }  // namespace uvdose::cli
