@@ -18,10 +18,5 @@ target_link_libraries(uvdosed PRIVATE uvdose_cli)
 
 install(TARGETS uvdose uvdosed RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 
-# `uvdose expose` (dose side). The job is linked and tested now; the subcommand needs the
-# geometry side's mannequin provider (cli/mannequin_provider.hpp), so until that lands it is
-# compiled as an object library and not linked. Integration: drop uvdose_cmd_expose, add
-# cli/cmd_expose.cpp and the provider's definition to uvdose_cli, register_expose in main.cpp.
-target_sources(uvdose_cli PRIVATE cli/expose_job.cpp)
-add_library(uvdose_cmd_expose OBJECT cli/cmd_expose.cpp)
-target_link_libraries(uvdose_cmd_expose PRIVATE uvdose_cli)
+# `uvdose expose`: the dose of a profile over a file of minute records (the daemon's code path).
+target_sources(uvdose_cli PRIVATE cli/expose_job.cpp cli/cmd_expose.cpp)

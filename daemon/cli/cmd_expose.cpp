@@ -7,7 +7,7 @@
 
 #include "daemon/cli/commands.hpp"
 #include "daemon/cli/expose_job.hpp"
-#include "daemon/cli/mannequin_provider.hpp"
+#include "engine/exposure/mannequin_provider.hpp"
 
 namespace uvdose::cli {
 namespace {
@@ -16,7 +16,7 @@ struct ExposeCommand {
   ExposeOptions job;
   std::string unit = "w/m2";
   std::string time_is = "start";
-  MannequinProviderOptions mannequin;
+  exposure::MannequinBodySettings mannequin;
   bool no_progress = false;
 };
 
@@ -29,7 +29,7 @@ int run(ExposeCommand& cmd) {
   cmd.job.unit = *unit;
   cmd.job.time_is_end = cmd.time_is == "end";
   cmd.job.progress = !cmd.no_progress && isatty(STDERR_FILENO);
-  auto provider = mannequin_body_provider(cmd.mannequin);
+  auto provider = exposure::mannequin_body_provider(cmd.mannequin);
   if (!provider) {
     std::cerr << "uvdose expose: " << provider.message() << "\n";
     return 1;
@@ -65,7 +65,7 @@ void register_expose(CLI::App& app, Runner& run_command) {
       ->check(CLI::Range(0.0, 1.0));
   sub->add_option("--zones", cmd->job.zones, "report only these zones (default: all)")->delimiter(',');
   sub->add_option("--height", cmd->mannequin.height_m, "mannequin height, m");
-  sub->add_option("--build", cmd->mannequin.build, "mannequin build");
+  sub->add_option("--build", cmd->mannequin.build, "mannequin girth factor: 0.7 slim .. 1.5 heavy")->check(CLI::Range(0.6, 1.6));
   sub->add_option("--resolution", cmd->mannequin.resolution, "mannequin resolution (coarse .. fine)");
   sub->add_option("--directions", cmd->mannequin.visibility.directions, "directions per vertex for view factors");
   sub->add_option("--threads", cmd->mannequin.visibility.threads, "threads (0: all)");

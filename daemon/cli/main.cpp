@@ -13,6 +13,7 @@ int main(int argc, char** argv) {
   app.require_subcommand(1);
   uvdose::cli::Runner run;
   uvdose::cli::register_sun(app, run);
+  uvdose::cli::register_expose(app, run);
   uvdose::cli::register_mannequin(app, run);
   uvdose::cli::register_viewfactors(app, run);
   spdlog::set_default_logger(spdlog::stderr_color_mt("uvdose"));

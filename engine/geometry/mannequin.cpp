@@ -498,6 +498,9 @@ struct Mannequin::Model : BodyModel {};
 Result<Posture> parse_posture(const std::string& name) {
   for (Posture p : all_postures())
     if (to_string(p) == name) return p;
+  // The longer names of the list, as profiles tend to write them.
+  if (name == "bending_forward") return Posture::bending;
+  if (name == "standing_arms_raised") return Posture::arms_raised;
   std::string known;
   for (Posture p : all_postures()) known += (known.empty() ? "" : ", ") + std::string(to_string(p));
   return make_error("posture '" + name + "': expected one of " + known);
