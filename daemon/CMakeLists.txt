@@ -23,6 +23,8 @@ target_link_libraries(uvdose_daemon PUBLIC uvdose_engine tomlplusplus::tomlplusp
 add_library(uvdose_cli STATIC
   cli/cmd_sun.cpp
   cli/cmd_backup.cpp
+  cli/cmd_mannequin.cpp
+  cli/cmd_viewfactors.cpp
 )
 target_include_directories(uvdose_cli PUBLIC ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/generated)
 target_link_libraries(uvdose_cli PUBLIC uvdose_daemon uvdose_engine CLI11::CLI11 nlohmann_json::nlohmann_json spdlog::spdlog fmt::fmt)
@@ -46,3 +48,5 @@ install(FILES ${PROJECT_SOURCE_DIR}/systemd/uvdose.sysusers DESTINATION lib/sysu
 target_compile_definitions(uvdose_daemon PUBLIC
   UVDOSE_INSTALLED_WEB_DIR="${CMAKE_INSTALL_FULL_DATADIR}/uvdose/web"
   UVDOSE_SOURCE_WEB_DIR="${CMAKE_CURRENT_SOURCE_DIR}/web")
+# `uvdose expose`: the dose of a profile over a file of minute records (the daemon's code path).
+target_sources(uvdose_cli PRIVATE cli/expose_job.cpp cli/cmd_expose.cpp)

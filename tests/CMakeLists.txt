@@ -28,3 +28,27 @@ target_link_libraries(daemon_tests PRIVATE uvdose_daemon GTest::gtest_main)
 gtest_discover_tests(daemon_tests DISCOVERY_TIMEOUT 60)
 add_test(NAME systemd.unit_verifies COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/daemon/systemd_verify_test.sh
          ${PROJECT_SOURCE_DIR}/systemd $<TARGET_FILE:uvdosed>)
+# Dose side of the exposure engine: sky components, profiles, dose accumulation, ProfileExposure
+# (against an analytic test double of PosedBody), and the `uvdose expose` job.
+add_executable(dose_tests
+  engine/sky_derive_test.cpp
+  engine/profile_test.cpp
+  engine/dose_accumulator_test.cpp
+  engine/profile_exposure_test.cpp
+  cli/expose_job_test.cpp
+)
+target_link_libraries(dose_tests PRIVATE uvdose_engine uvdose_cli GTest::gtest_main)
+target_compile_definitions(dose_tests PRIVATE UVDOSE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+gtest_discover_tests(dose_tests DISCOVERY_TIMEOUT 60)
+# Geometry side of issue 3: meshes, mannequin, Embree visibility, PosedBody, renders.
+add_executable(geometry_tests
+  engine/geometry/visibility_test.cpp
+  engine/geometry/mesh_io_test.cpp
+  engine/geometry/mannequin_test.cpp
+  engine/geometry/posed_body_test.cpp
+)
+target_include_directories(geometry_tests PRIVATE ${PROJECT_SOURCE_DIR})
+target_link_libraries(geometry_tests PRIVATE uvdose_engine GTest::gtest_main)
+target_compile_definitions(geometry_tests PRIVATE UVDOSE_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data")
+gtest_discover_tests(geometry_tests DISCOVERY_TIMEOUT 60)
+add_test(NAME cli.geometry COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/geometry_cli_test.sh $<TARGET_FILE:uvdose>)

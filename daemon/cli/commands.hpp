@@ -13,5 +13,8 @@ using Runner = std::function<int()>;
 
 void register_sun(CLI::App& app, Runner& run);
 void register_backup(CLI::App& app, Runner& run);
+void register_expose(CLI::App& app, Runner& run);
+void register_mannequin(CLI::App& app, Runner& run);
+void register_viewfactors(CLI::App& app, Runner& run);
 
 }  // namespace uvdose::cli

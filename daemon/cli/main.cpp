@@ -14,6 +14,9 @@ int main(int argc, char** argv) {
   uvdose::cli::Runner run;
   uvdose::cli::register_sun(app, run);
   uvdose::cli::register_backup(app, run);
+  uvdose::cli::register_expose(app, run);
+  uvdose::cli::register_mannequin(app, run);
+  uvdose::cli::register_viewfactors(app, run);
   spdlog::set_default_logger(spdlog::stderr_color_mt("uvdose"));
   try {
     app.parse(argc, argv);
