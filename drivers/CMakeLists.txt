@@ -1,1 +1,26 @@
 # drivers: instrument protocols (Modbus RTU/TCP, serial line) and the simulated station.
+pkg_check_modules(LIBMODBUS REQUIRED IMPORTED_TARGET libmodbus)
+pkg_check_modules(LIBSERIALPORT REQUIRED IMPORTED_TARGET libserialport)
+
+add_library(uvdose_drivers
+  clock.cpp
+  reading.cpp
+  register_map.cpp
+  line_protocol.cpp
+  calibration.cpp
+  channel.cpp
+  modbus_instrument.cpp
+  serial_port.cpp
+  serial_instrument.cpp
+  instrument_config.cpp
+  sim/uv_model.cpp
+  sim/faults.cpp
+  sim/station.cpp
+  sim/posix_io.cpp
+  sim/servers.cpp
+)
+target_include_directories(uvdose_drivers PUBLIC ${PROJECT_SOURCE_DIR})
+# The engine is linked only for the simulator's sun and for calibration tables' zenith angle.
+target_link_libraries(uvdose_drivers
+  PUBLIC uvdose_engine tomlplusplus::tomlplusplus spdlog::spdlog fmt::fmt Threads::Threads
+  PRIVATE PkgConfig::LIBMODBUS PkgConfig::LIBSERIALPORT)

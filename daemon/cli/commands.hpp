@@ -12,5 +12,8 @@ namespace uvdose::cli {
 using Runner = std::function<int()>;
 
 void register_sun(CLI::App& app, Runner& run);
+// Instruments (drivers/): poll them, or run the simulated station.
+void register_poll(CLI::App& app, Runner& run);
+void register_simulate_instrument(CLI::App& app, Runner& run);
 
 }  // namespace uvdose::cli

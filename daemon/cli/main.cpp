@@ -13,6 +13,8 @@ int main(int argc, char** argv) {
   app.require_subcommand(1);
   uvdose::cli::Runner run;
   uvdose::cli::register_sun(app, run);
+  uvdose::cli::register_poll(app, run);
+  uvdose::cli::register_simulate_instrument(app, run);
   spdlog::set_default_logger(spdlog::stderr_color_mt("uvdose"));
   try {
     app.parse(argc, argv);

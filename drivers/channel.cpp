@@ -1,0 +1,54 @@
+// Channel evaluation: calibration, saturation, range and staleness checks.
+#include "drivers/channel.hpp"
+
+#include <cmath>
+#include <sstream>
+
+namespace uvdose::drivers {
+
+ChannelReading ChannelEvaluator::failed(ChannelStatus status, std::string detail) const {
+  ChannelReading r;
+  r.name = spec_.name;
+  r.role = spec_.role;
+  r.unit = spec_.calibrated_unit();
+  r.value = std::nan("");
+  r.status = status;
+  r.detail = std::move(detail);
+  return r;
+}
+
+ChannelReading ChannelEvaluator::evaluate(double raw, const std::string& raw_key, UtcMillis now,
+                                          std::optional<double> zenith_deg, double ozone_du) {
+  if (!std::isfinite(raw)) return failed(ChannelStatus::parse_error, "raw value is not finite");
+  ChannelReading r = failed(ChannelStatus::ok, {});
+  r.value = spec_.calibration.apply(raw * spec_.scale + spec_.offset, zenith_deg, ozone_du);
+
+  // Staleness: how long the device has sent exactly the same bytes.
+  if (!last_raw_key_ || *last_raw_key_ != raw_key) {
+    last_raw_key_ = raw_key;
+    unchanged_since_ = now;
+  }
+  const double unchanged_s = std::chrono::duration<double>(now - unchanged_since_).count();
+
+  std::ostringstream detail;
+  if (!std::isfinite(r.value)) {
+    r.status = ChannelStatus::parse_error;
+    r.detail = "calibrated value is not finite";
+  } else if (spec_.saturation_raw && raw >= *spec_.saturation_raw) {
+    r.status = ChannelStatus::saturated;
+    detail << "raw " << raw << " >= saturation " << *spec_.saturation_raw;
+    r.detail = detail.str();
+  } else if ((spec_.valid_min && r.value < *spec_.valid_min) || (spec_.valid_max && r.value > *spec_.valid_max)) {
+    r.status = ChannelStatus::out_of_range;
+    detail << r.value << " outside [" << spec_.valid_min.value_or(-INFINITY) << ", "
+           << spec_.valid_max.value_or(INFINITY) << "]";
+    r.detail = detail.str();
+  } else if (spec_.stale_after_s > 0 && unchanged_s >= spec_.stale_after_s) {
+    r.status = ChannelStatus::stale;
+    detail << "unchanged for " << unchanged_s << " s";
+    r.detail = detail.str();
+  }
+  return r;
+}
+
+}  // namespace uvdose::drivers

@@ -1,0 +1,196 @@
+// Modbus RTU/TCP polling: connect with backoff, grouped reads, errno to channel status.
+#include "drivers/modbus_instrument.hpp"
+
+#include <modbus/modbus.h>
+#include <spdlog/spdlog.h>
+
+#include <cerrno>
+#include <thread>
+
+namespace uvdose::drivers {
+namespace {
+
+struct Failure {
+  ChannelStatus status;
+  std::string detail;
+  bool fatal;  // the connection is unusable (or, on TCP, out of step) and must be reopened
+};
+
+Failure classify(int err, bool tcp) {
+  if (err > MODBUS_ENOBASE && err <= MODBUS_ENOBASE + MODBUS_EXCEPTION_GATEWAY_TARGET)
+    return {ChannelStatus::modbus_exception, modbus_exception_name(err - MODBUS_ENOBASE), false};
+  // On a TCP stream a lost or malformed answer leaves the transaction ids out of step: the only
+  // safe recovery is a new connection. An RTU line resynchronises by flushing at the next poll.
+  if (err == ETIMEDOUT) return {ChannelStatus::timeout, "no response within the timeout", tcp};
+  if (err == EMBBADCRC) return {ChannelStatus::crc_error, modbus_strerror(err), tcp};
+  if (err == EMBBADDATA || err == EMBBADEXC || err == EMBUNKEXC || err == EMBMDATA || err == EMBBADSLAVE)
+    return {ChannelStatus::parse_error, modbus_strerror(err), tcp};
+  return {ChannelStatus::disconnected, modbus_strerror(err), true};
+}
+
+std::string raw_key(const std::uint16_t* words, int count) {
+  return std::string(reinterpret_cast<const char*>(words), static_cast<std::size_t>(count) * 2);
+}
+
+}  // namespace
+
+std::string modbus_exception_name(int code) {
+  switch (code) {
+    case 1: return "ILLEGAL_FUNCTION";
+    case 2: return "ILLEGAL_DATA_ADDRESS";
+    case 3: return "ILLEGAL_DATA_VALUE";
+    case 4: return "SLAVE_OR_SERVER_FAILURE";
+    case 5: return "ACKNOWLEDGE";
+    case 6: return "SLAVE_OR_SERVER_BUSY";
+    case 7: return "NEGATIVE_ACKNOWLEDGE";
+    case 8: return "MEMORY_PARITY";
+    case 10: return "GATEWAY_PATH_UNAVAILABLE";
+    case 11: return "GATEWAY_TARGET_DEVICE_FAILED_TO_RESPOND";
+  }
+  return "EXCEPTION_" + std::to_string(code);
+}
+
+void ModbusInstrument::ModbusDeleter::operator()(_modbus* ctx) const {
+  modbus_close(ctx);
+  modbus_free(ctx);
+}
+
+ModbusInstrument::ModbusInstrument(ModbusInstrumentConfig config, Clock& clock, ZenithFunction zenith)
+    : config_(std::move(config)),
+      clock_(clock),
+      zenith_(std::move(zenith)),
+      backoff_(std::chrono::milliseconds(config_.common.reconnect_min_ms),
+               std::chrono::milliseconds(config_.common.reconnect_max_ms)) {
+  std::vector<RegisterSpan> spans;
+  for (const auto& ch : config_.channels) {
+    spans.push_back({ch.function, ch.address, register_count(ch.type)});
+    evaluators_.emplace_back(ch.spec);
+  }
+  if (config_.temperature) {
+    spans.push_back({config_.temperature->function, config_.temperature->address,
+                     register_count(config_.temperature->type)});
+    evaluators_.emplace_back(config_.temperature->spec);
+  }
+  plan_ = plan_requests(spans, config_.max_registers_per_request, config_.max_gap_registers);
+
+  modbus_t* raw = nullptr;
+  if (const auto* tcp = std::get_if<ModbusTcpTransport>(&config_.transport)) {
+    raw = modbus_new_tcp(tcp->host.c_str(), tcp->port);
+  } else {
+    const auto& line = std::get<ModbusRtuTransport>(config_.transport).line;
+    raw = modbus_new_rtu(line.device.c_str(), line.baud, line.parity, line.data_bits, line.stop_bits);
+  }
+  if (!raw) {
+    // Only invalid arguments make libmodbus refuse; the config validated them, so this is a bug.
+    throw std::invalid_argument("instrument " + name() + ": libmodbus rejected the transport settings: " +
+                                modbus_strerror(errno));
+  }
+  ctx_.reset(raw);
+  modbus_set_slave(raw, config_.unit_id);
+  const auto ms = static_cast<std::uint32_t>(config_.common.timeout_ms);
+  modbus_set_response_timeout(raw, ms / 1000, (ms % 1000) * 1000);
+  modbus_set_byte_timeout(raw, ms / 1000, (ms % 1000) * 1000);
+}
+
+ModbusInstrument::~ModbusInstrument() = default;
+
+bool ModbusInstrument::connect(std::string& error) {
+  ++connect_attempts_;
+  if (modbus_connect(ctx_.get()) == -1) {
+    error = std::string("connect: ") + modbus_strerror(errno);
+    modbus_close(ctx_.get());
+    return false;
+  }
+  connected_ = true;
+  return true;
+}
+
+void ModbusInstrument::disconnect() {
+  modbus_close(ctx_.get());
+  connected_ = false;
+}
+
+Reading ModbusInstrument::poll() {
+  Reading reading;
+  reading.time = clock_.now();
+  const std::size_t n_channels = config_.channels.size();
+  auto all_failed = [&](ChannelStatus status, const std::string& detail) {
+    for (std::size_t i = 0; i < n_channels; ++i) reading.channels.push_back(evaluators_[i].failed(status, detail));
+    return reading;
+  };
+
+  if (!connected_) {
+    if (!backoff_.due(reading.time)) {
+      const auto wait = std::chrono::duration_cast<std::chrono::milliseconds>(backoff_.next_attempt() - reading.time);
+      return all_failed(ChannelStatus::disconnected, "next reconnect attempt in " + std::to_string(wait.count()) + " ms");
+    }
+    std::string error;
+    if (!connect(error)) {
+      backoff_.failed(reading.time);
+      spdlog::debug("instrument {}: {}; next attempt in {} ms", name(), error,
+                    std::chrono::duration_cast<std::chrono::milliseconds>(backoff_.next_attempt() - reading.time).count());
+      return all_failed(ChannelStatus::disconnected, error);
+    }
+  }
+  const bool tcp = std::holds_alternative<ModbusTcpTransport>(config_.transport);
+  if (!tcp) modbus_flush(ctx_.get());  // drop late answers and noise left from the last poll
+
+  std::vector<std::vector<std::uint16_t>> block_words(plan_.blocks.size());
+  std::vector<std::optional<Failure>> block_failure(plan_.blocks.size());
+  std::optional<Failure> abort;
+  bool exchanged = false;
+  for (std::size_t b = 0; b < plan_.blocks.size(); ++b) {
+    if (abort) {
+      block_failure[b] = abort;
+      continue;
+    }
+    if (b > 0 && config_.pause_ms > 0) std::this_thread::sleep_for(std::chrono::milliseconds(config_.pause_ms));
+    const RegisterBlock& block = plan_.blocks[b];
+    block_words[b].resize(static_cast<std::size_t>(block.count));
+    const int rc = block.function == RegisterFunction::holding
+                       ? modbus_read_registers(ctx_.get(), block.address, block.count, block_words[b].data())
+                       : modbus_read_input_registers(ctx_.get(), block.address, block.count, block_words[b].data());
+    if (rc == block.count) {
+      exchanged = true;
+      continue;
+    }
+    Failure f = rc == -1 ? classify(errno, tcp) : Failure{ChannelStatus::parse_error, "short answer", tcp};
+    if (f.status == ChannelStatus::modbus_exception) exchanged = true;  // the device is there and talking
+    block_failure[b] = f;
+    if (f.status != ChannelStatus::modbus_exception) abort = f;  // do not wait a timeout per block
+    if (f.fatal) {
+      disconnect();
+      // A reset or EOF mid-session: try again at once at the next poll, back off after that.
+      if (f.status == ChannelStatus::disconnected) backoff_.succeeded();
+    }
+  }
+  if (exchanged) backoff_.succeeded();
+
+  std::optional<double> zenith;
+  if (zenith_) zenith = zenith_(reading.time);
+  for (std::size_t i = 0; i < evaluators_.size(); ++i) {
+    const auto& place = plan_.placements[i];
+    const bool is_temperature = i >= n_channels;
+    const ModbusChannel& source = is_temperature ? *config_.temperature : config_.channels[i];
+    ChannelReading cr;
+    if (block_failure[place.block]) {
+      cr = evaluators_[i].failed(block_failure[place.block]->status, block_failure[place.block]->detail);
+    } else {
+      const std::uint16_t* words = block_words[place.block].data() + place.offset;
+      const int count = register_count(source.type);
+      const double raw = decode_registers({words, static_cast<std::size_t>(count)}, source.type, source.order);
+      cr = evaluators_[i].evaluate(raw, raw_key(words, count), reading.time, zenith, config_.common.ozone_du);
+    }
+    if (is_temperature) {
+      if (cr.status == ChannelStatus::ok || cr.status == ChannelStatus::stale) {
+        reading.detector_temperature_c = cr.value;
+        reading.temperature_out_of_band = config_.common.temperature_band.out_of_band(cr.value);
+      }
+    } else {
+      reading.channels.push_back(std::move(cr));
+    }
+  }
+  return reading;
+}
+
+}  // namespace uvdose::drivers

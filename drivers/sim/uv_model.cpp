@@ -1,0 +1,99 @@
+// The simulated station's UV model (see uv_model.hpp for the physics and references).
+#include "drivers/sim/uv_model.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+
+#include "engine/common/units.hpp"
+#include "engine/solar/spa.hpp"
+
+namespace uvdose::drivers::sim {
+namespace {
+
+std::uint64_t splitmix64(std::uint64_t x) {
+  x += 0x9E3779B97F4A7C15ull;
+  x = (x ^ (x >> 30)) * 0xBF58476D1CE4E5B9ull;
+  x = (x ^ (x >> 27)) * 0x94D049BB133111EBull;
+  return x ^ (x >> 31);
+}
+
+double uniform01(std::uint64_t seed, std::uint64_t stream, std::int64_t index) {
+  const std::uint64_t h = splitmix64(seed ^ splitmix64(stream ^ splitmix64(static_cast<std::uint64_t>(index))));
+  return static_cast<double>(h >> 11) * 0x1.0p-53;
+}
+
+// Smoothly interpolated random values on knots `period_ms` apart.
+double value_noise(std::uint64_t seed, std::uint64_t stream, std::int64_t t_ms, std::int64_t period_ms) {
+  const std::int64_t k = t_ms >= 0 ? t_ms / period_ms : (t_ms - period_ms + 1) / period_ms;
+  const double f = static_cast<double>(t_ms - k * period_ms) / static_cast<double>(period_ms);
+  const double w = (1 - std::cos(std::numbers::pi * f)) / 2;
+  return uniform01(seed, stream, k) * (1 - w) + uniform01(seed, stream, k + 1) * w;
+}
+
+}  // namespace
+
+double UvModel::clear_sky_uvi(double zenith_deg, double ozone_du) {
+  const double mu0 = std::cos(units::deg_to_rad(zenith_deg));
+  if (mu0 <= 0) return 0;
+  return 12.5 * std::pow(mu0, 2.42) * std::pow(ozone_du / 300.0, -1.23);
+}
+
+double UvModel::clear_sky_diffuse_fraction(double zenith_deg) {
+  const double mu0 = std::max(0.0, std::cos(units::deg_to_rad(zenith_deg)));
+  return 1.0 - 0.55 * std::sqrt(mu0);
+}
+
+double UvModel::cloud_cover(UtcMillis t) const {
+  if (config_.cloudiness <= 0) return 0;
+  const std::int64_t ms = t.time_since_epoch().count();
+  const double x = 0.7 * value_noise(config_.seed, 1, ms, 20 * 60000) + 0.3 * value_noise(config_.seed, 2, ms, 5 * 60000);
+  return std::clamp((x - 1.0 + 1.4 * config_.cloudiness) / 0.4, 0.0, 1.0);
+}
+
+double UvModel::gaussian(std::uint64_t t_ms, std::uint64_t stream) const {
+  // Box-Muller from two hashed uniforms: noise is a function of the instant, not of call order.
+  const double u1 = std::max(1e-300, uniform01(config_.seed, 100 + stream, static_cast<std::int64_t>(t_ms)));
+  const double u2 = uniform01(config_.seed, 200 + stream, static_cast<std::int64_t>(t_ms));
+  return std::sqrt(-2 * std::log(u1)) * std::cos(2 * std::numbers::pi * u2);
+}
+
+UvSample UvModel::sample(UtcMillis t) const {
+  UvSample s;
+  s.time = t;
+  solar::Observer observer;
+  observer.latitude_deg = config_.latitude_deg;
+  observer.longitude_deg = config_.longitude_deg;
+  observer.elevation_m = config_.elevation_m;
+  s.zenith_deg = solar::sun_direction(to_unix_seconds(t), observer).zenith_deg;
+  const double mu0 = std::cos(units::deg_to_rad(s.zenith_deg));
+
+  // WHO (2002), Global Solar UV Index, a practical guide: UV rises about 10% per 1000 m.
+  const double altitude_factor = 1.0 + 0.10 * std::max(0.0, config_.elevation_m) / 1000.0;
+  const double clear_wm2 = units::uvi_to_wm2(clear_sky_uvi(s.zenith_deg, config_.ozone_du)) * altitude_factor;
+  const double fd = clear_sky_diffuse_fraction(s.zenith_deg);
+
+  // Kasten and Czeplak (1980), Solar Energy 24, 177-189: G/G_clear = 1 - 0.75 N^3.4 for cloud
+  // cover N; applied to UV as an approximation. The sun is hidden a fraction N of the time.
+  s.cloud_cover = cloud_cover(t);
+  const double global = clear_wm2 * (1 - 0.75 * std::pow(s.cloud_cover, 3.4));
+  const double direct_horizontal = clear_wm2 * (1 - fd) * (1 - s.cloud_cover);
+  const double diffuse = global - direct_horizontal;
+  const double dni = mu0 > 0.01 ? direct_horizontal / mu0 : 0.0;
+  s.true_global_wm2 = global;
+
+  const auto ms = static_cast<std::uint64_t>(t.time_since_epoch().count());
+  auto sensor = [&](double truth, std::uint64_t stream) {
+    const double sigma = config_.noise_fraction * truth + config_.noise_floor_wm2;
+    return truth + config_.dark_offset_wm2 + sigma * gaussian(ms, stream);
+  };
+  s.global_wm2 = sensor(global, 1);
+  s.diffuse_wm2 = sensor(diffuse, 2);
+  s.direct_normal_wm2 = sensor(dni, 3);
+  s.reflected_wm2 = sensor(config_.albedo * global, 4);
+  const double day_phase = 2 * std::numbers::pi * static_cast<double>(ms % 86400000ull) / 86400000.0;
+  s.detector_temperature_c = config_.detector_temperature_c + 0.2 * std::sin(day_phase) + 0.02 * gaussian(ms, 5);
+  return s;
+}
+
+}  // namespace uvdose::drivers::sim

@@ -1,0 +1,62 @@
+// Physically plausible erythemal UV at a station, minute by minute: clear sky from the sun's
+// position (NREL SPA in engine/solar) and total ozone, a seeded cloud process, the split into
+// direct and diffuse, ground reflection, sensor noise and the small negative dark offset.
+// Deterministic: the same seed and instant always give the same sample.
+#pragma once
+
+#include <cstdint>
+
+#include "engine/common/time.hpp"
+
+namespace uvdose::drivers::sim {
+
+struct UvModelConfig {
+  double latitude_deg = 46.8123;  // Payerne, as config/uvdosed.toml
+  double longitude_deg = 6.9422;
+  double elevation_m = 491;
+  double ozone_du = 300;
+  double albedo = 0.03;       // erythemal ground albedo: grass ~0.02-0.03, fresh snow 0.8-0.9
+  double cloudiness = 0.3;    // 0: always clear; 1: almost always overcast
+  std::uint64_t seed = 1;
+  double noise_fraction = 0.005;        // 1-sigma relative sensor noise
+  double noise_floor_wm2 = 2e-5;        // 1-sigma absolute sensor noise
+  double dark_offset_wm2 = -3e-4;       // what the detector reads in the dark (slightly negative)
+  double detector_temperature_c = 25;   // the 501's thermostat set point
+};
+
+struct UvSample {
+  UtcMillis time{};
+  double zenith_deg = 90;
+  double cloud_cover = 0;        // [0, 1]
+  double global_wm2 = 0;         // erythemally weighted, horizontal
+  double diffuse_wm2 = 0;        // horizontal
+  double direct_normal_wm2 = 0;  // on a plane facing the sun
+  double reflected_wm2 = 0;      // down-facing sensor
+  double detector_temperature_c = 25;
+  // The same quantities without sensor noise or dark offset, for tests and the demo.
+  double true_global_wm2 = 0;
+};
+
+class UvModel {
+ public:
+  explicit UvModel(UvModelConfig config) : config_(config) {}
+  const UvModelConfig& config() const { return config_; }
+
+  UvSample sample(UtcMillis t) const;
+
+  // Madronich, S. (2007): "Analytic formula for the clear-sky UV index", Photochemistry and
+  // Photobiology 83, 1537-1538: UVI = 12.5 mu0^2.42 (ozone/300 DU)^-1.23, at sea level.
+  static double clear_sky_uvi(double zenith_deg, double ozone_du);
+  // Diffuse fraction of clear-sky erythemal global irradiance: 0.45 with the sun overhead, 1 at
+  // the horizon (1 - 0.55 sqrt(mu0)). Our smooth curve, chosen to sit in the range of measured
+  // erythemal diffuse ratios; not a published fit.
+  static double clear_sky_diffuse_fraction(double zenith_deg);
+  // Cloud cover in [0, 1] at t: seeded value noise over 20- and 5-minute knots.
+  double cloud_cover(UtcMillis t) const;
+
+ private:
+  double gaussian(std::uint64_t t_ms, std::uint64_t stream) const;
+  UvModelConfig config_;
+};
+
+}  // namespace uvdose::drivers::sim
