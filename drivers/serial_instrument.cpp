@@ -55,7 +55,7 @@ Reading SerialInstrument::poll() {
     for (std::size_t i = 0; i < n_channels; ++i) reading.channels.push_back(evaluators_[i].failed(status, detail));
     return reading;
   };
-  auto lost = [&](const std::string& detail) {
+  auto lost = [&](std::string detail) {  // a copy: detail may live in the port being closed
     port_.reset();
     return all_failed(ChannelStatus::disconnected, detail);
   };

@@ -16,3 +16,23 @@ add_test(NAME cli.sun COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/sun_cli_test.sh $<
          ${PROJECT_SOURCE_DIR})
 add_test(NAME cli.uvdosed_version COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/uvdosed_version_test.sh
          $<TARGET_FILE:uvdosed>)
+
+# Instrument drivers and the simulated station (issue 4): real loopback TCP and ptys, pymodbus
+# through /usr/bin/python3 as the independent Modbus peer, and the two commands as processes.
+find_package(nlohmann_json 3 REQUIRED)
+add_executable(drivers_tests
+  drivers/register_map_test.cpp
+  drivers/line_protocol_test.cpp
+  drivers/calibration_test.cpp
+  drivers/config_test.cpp
+  drivers/uv_model_test.cpp
+  drivers/instrument_fault_test.cpp
+  drivers/pymodbus_interop_test.cpp
+)
+target_include_directories(drivers_tests PRIVATE ${PROJECT_SOURCE_DIR})
+target_link_libraries(drivers_tests PRIVATE uvdose_drivers nlohmann_json::nlohmann_json GTest::gtest_main)
+target_compile_definitions(drivers_tests PRIVATE UVDOSE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+gtest_discover_tests(drivers_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 60)
+add_test(NAME cli.poll_and_simulate COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/drivers/poll_cli_test.sh
+         $<TARGET_FILE:uvdose> ${PROJECT_SOURCE_DIR})
+set_tests_properties(cli.poll_and_simulate PROPERTIES TIMEOUT 120)

@@ -84,8 +84,13 @@ bool modbus_respond(ModbusSimCore& core, Station& station, int fd, const std::ui
     case Fault::corrupt_crc: {
       auto bytes = capture_reply(ctx, fd, [&] { modbus_reply(ctx, query, length, map); });
       if (bytes.size() < 4) return true;
-      if (rtu) bytes.back() ^= 0xFF;  // CRC high byte
-      else bytes[2] ^= 0xFF;          // MBAP protocol identifier must be 0
+      if (rtu) {
+        bytes.back() ^= 0xFF;  // CRC high byte
+      } else {
+        bytes[0] ^= 0xFF;  // MBAP transaction id: the answer no longer matches the request
+        bytes[2] ^= 0xFF;  // and the protocol id is no longer 0
+        bytes[3] ^= 0xFF;
+      }
       send(bytes);
       return true;
     }

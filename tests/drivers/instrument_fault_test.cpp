@@ -1,0 +1,333 @@
+// Each driver against the simulator over real I/O (loopback TCP, ptys): healthy readings match
+// the model, every injected fault gives its status without crash or hang, and the driver
+// recovers at the first poll after the fault ends (after the backoff, for a disconnect).
+#include <gtest/gtest.h>
+
+#include <set>
+#include <thread>
+
+#include "drivers/instrument_config.hpp"
+#include "drivers/modbus_instrument.hpp"
+#include "drivers/serial_instrument.hpp"
+#include "drivers/sim/servers.hpp"
+#include "drivers/sim/station.hpp"
+
+namespace uvdose::drivers {
+namespace {
+
+using namespace std::chrono_literals;
+using sim::Fault;
+
+enum class Proto { tcp, rtu, line };
+std::string proto_name(Proto p) { return p == Proto::tcp ? "ModbusTcp" : p == Proto::rtu ? "ModbusRtu" : "SerialLine"; }
+
+constexpr int kTimeoutMs = 150;
+constexpr int kLateMs = 400;
+
+InstrumentCommon common() {
+  InstrumentCommon c;
+  c.name = "dut";
+  c.timeout_ms = kTimeoutMs;
+  c.reconnect_min_ms = 1000;
+  c.reconnect_max_ms = 4000;
+  return c;
+}
+
+void limits(ChannelSpec& s) {
+  s.valid_min = -0.01;
+  s.valid_max = 2.0;
+  s.stale_after_s = 120;
+}
+
+struct Rig {
+  explicit Rig(Proto p, sim::UvModelConfig model = {}, std::vector<ModbusChannel> extra = {})
+      : proto(p), clock(parse_iso8601("2024-06-21T10:00:00Z")->utc), station(model, clock, 7) {
+    sim::FaultParameters params;
+    params.late_ms = kLateMs;
+    station.faults().set_parameters(params);
+    if (p == Proto::tcp) {
+      start_tcp(0);
+    } else if (p == Proto::rtu) {
+      server = sim::ModbusRtuServer::start(station, {}).value();
+    } else {
+      server = sim::LineServer::start(station, {}).value();
+    }
+    if (p == Proto::line) {
+      SerialInstrumentConfig c;
+      c.common = common();
+      c.line.device = server->endpoint();
+      c.tag = "UVSIM";
+      c.channels = sim::default_dialect_channels();
+      for (auto& ch : c.channels) limits(ch.spec);
+      c.temperature = sim::default_dialect_temperature();
+      auto inst = std::make_unique<SerialInstrument>(c, clock);
+      serial = inst.get();
+      instrument = std::move(inst);
+    } else {
+      ModbusInstrumentConfig c;
+      c.common = common();
+      if (p == Proto::tcp) c.transport = ModbusTcpTransport{"127.0.0.1", port};
+      else c.transport = ModbusRtuTransport{SerialLineSettings{server->endpoint(), 19200, 'N', 8, 1}};
+      c.channels = sim::register_map_channels();
+      for (auto& ch : c.channels) limits(ch.spec);
+      for (auto& ch : extra) c.channels.push_back(ch);
+      c.temperature = sim::register_map_temperature();
+      auto inst = std::make_unique<ModbusInstrument>(c, clock);
+      modbus = inst.get();
+      instrument = std::move(inst);
+    }
+  }
+  ~Rig() {
+    instrument.reset();
+    server.reset();
+  }
+  void start_tcp(int at_port) {
+    auto s = sim::ModbusTcpServer::start(station, {"127.0.0.1", at_port});
+    ASSERT_TRUE(s) << s.message();
+    port = (*s)->port();
+    server = std::move(*s);
+  }
+  int attempts() const { return modbus ? modbus->connect_attempts() : serial->connect_attempts(); }
+  Reading poll(std::chrono::milliseconds step = 60s) {
+    clock.advance(step);
+    return instrument->poll();
+  }
+  void set(Fault f) {
+    station.faults().set(f);
+    ASSERT_TRUE(server->await_applied());
+  }
+  void clear(Fault f) {
+    station.faults().clear(f);
+    ASSERT_TRUE(server->await_applied());  // also waits out a late answer in progress
+  }
+
+  Proto proto;
+  ManualClock clock;
+  sim::Station station;
+  int port = 0;
+  std::unique_ptr<sim::SimServer> server;
+  std::unique_ptr<Instrument> instrument;
+  ModbusInstrument* modbus = nullptr;
+  SerialInstrument* serial = nullptr;
+};
+
+void expect_all(const Reading& r, std::set<ChannelStatus> allowed, const std::string& what) {
+  ASSERT_FALSE(r.channels.empty()) << what;
+  for (const auto& c : r.channels)
+    EXPECT_TRUE(allowed.contains(c.status)) << what << ": channel " << c.name << " is " << to_string(c.status) << " ("
+                                            << c.detail << ")";
+}
+void expect_ok(const Reading& r, const std::string& what) { expect_all(r, {ChannelStatus::ok}, what); }
+
+class DriverAgainstSimulator : public ::testing::TestWithParam<Proto> {};
+
+TEST_P(DriverAgainstSimulator, HealthyReadingsMatchTheModel) {
+  Rig rig(GetParam());
+  for (int i = 0; i < 3; ++i) {
+    const Reading r = rig.poll();
+    expect_ok(r, "healthy");
+    const sim::UvSample truth = rig.station.model().sample(r.time);
+    ASSERT_EQ(r.channels.size(), 4u);
+    const double tolerance = GetParam() == Proto::line ? 1e-6 : 1e-6 * std::abs(truth.global_wm2) + 1e-12;
+    EXPECT_NEAR(r.channels[0].value, truth.global_wm2, tolerance);
+    EXPECT_NEAR(r.channels[1].value, truth.diffuse_wm2, tolerance * 2);
+    EXPECT_EQ(r.channels[0].role, ChannelRole::global);
+    EXPECT_EQ(r.channels[3].role, ChannelRole::reflected);
+    EXPECT_GT(r.channels[0].value, 0.05);  // mid-morning in June
+    ASSERT_TRUE(r.detector_temperature_c);
+    EXPECT_NEAR(*r.detector_temperature_c, truth.detector_temperature_c, 0.01);
+    EXPECT_FALSE(r.temperature_out_of_band);
+  }
+  EXPECT_EQ(rig.attempts(), 1);
+}
+
+TEST_P(DriverAgainstSimulator, NoResponseTimesOutThenRecovers) {
+  Rig rig(GetParam());
+  expect_ok(rig.poll(), "before");
+  rig.set(Fault::no_response);
+  expect_all(rig.poll(), {ChannelStatus::timeout}, "no response");
+  expect_all(rig.poll(), {ChannelStatus::timeout}, "no response, again");
+  rig.clear(Fault::no_response);
+  expect_ok(rig.poll(), "first poll after");
+}
+
+TEST_P(DriverAgainstSimulator, LateResponseTimesOutThenRecovers) {
+  Rig rig(GetParam());
+  expect_ok(rig.poll(), "before");
+  rig.set(Fault::late_response);
+  expect_all(rig.poll(), {ChannelStatus::timeout}, "late response");
+  rig.clear(Fault::late_response);
+  expect_ok(rig.poll(), "first poll after");
+}
+
+TEST_P(DriverAgainstSimulator, CorruptCrcIsACrcError) {
+  Rig rig(GetParam());
+  expect_ok(rig.poll(), "before");
+  rig.set(Fault::corrupt_crc);
+  // TCP has no CRC: the simulator corrupts the MBAP header instead, which is a parse error.
+  expect_all(rig.poll(), {GetParam() == Proto::tcp ? ChannelStatus::parse_error : ChannelStatus::crc_error}, "corrupt");
+  rig.clear(Fault::corrupt_crc);
+  expect_ok(rig.poll(), "first poll after");
+}
+
+TEST_P(DriverAgainstSimulator, GarbageIsAFramingError) {
+  Rig rig(GetParam());
+  expect_ok(rig.poll(), "before");
+  rig.set(Fault::garbage);
+  for (int i = 0; i < 3; ++i)
+    expect_all(rig.poll(), {ChannelStatus::parse_error, ChannelStatus::crc_error}, "garbage");
+  rig.clear(Fault::garbage);
+  expect_ok(rig.poll(), "first poll after");
+}
+
+TEST_P(DriverAgainstSimulator, ExceptionResponseNamesTheException) {
+  if (GetParam() == Proto::line) GTEST_SKIP() << "a line dialect has no exception responses";
+  Rig rig(GetParam());
+  rig.set(Fault::exception);
+  const Reading r = rig.poll();
+  expect_all(r, {ChannelStatus::modbus_exception}, "exception");
+  EXPECT_EQ(r.channels[0].detail, "SLAVE_OR_SERVER_FAILURE");
+  rig.clear(Fault::exception);
+  expect_ok(rig.poll(), "first poll after");
+}
+
+TEST_P(DriverAgainstSimulator, StuckValueBecomesStaleAfterStaleAfterSeconds) {
+  Rig rig(GetParam());
+  expect_ok(rig.poll(), "before");
+  rig.set(Fault::stuck_value);
+  expect_ok(rig.poll(), "stuck, first poll: a new value");
+  expect_ok(rig.poll(), "stuck 60 s");
+  expect_all(rig.poll(), {ChannelStatus::stale}, "stuck 120 s");
+  rig.clear(Fault::stuck_value);
+  expect_ok(rig.poll(), "first poll after");
+}
+
+TEST_P(DriverAgainstSimulator, OutOfRangeValueIsFlagged) {
+  Rig rig(GetParam());
+  rig.set(Fault::out_of_range);
+  const Reading r = rig.poll();
+  expect_all(r, {ChannelStatus::out_of_range}, "out of range");
+  EXPECT_NEAR(r.channels[0].value, 99.0, 1e-6);
+  rig.clear(Fault::out_of_range);
+  expect_ok(rig.poll(), "first poll after");
+}
+
+TEST_P(DriverAgainstSimulator, DisconnectThenComesBackAfterTheBackoff) {
+  Rig rig(GetParam());
+  expect_ok(rig.poll(), "before");
+  const int attempts = rig.attempts();
+  rig.set(Fault::disconnect);
+  expect_all(rig.poll(1ms), {ChannelStatus::disconnected}, "connection lost");
+  expect_all(rig.poll(1ms), {ChannelStatus::disconnected}, "reconnect refused");
+  EXPECT_EQ(rig.attempts(), attempts + 1);
+  const Reading waiting = rig.poll(1ms);
+  expect_all(waiting, {ChannelStatus::disconnected}, "within the backoff");
+  EXPECT_NE(waiting.channels[0].detail.find("next reconnect attempt"), std::string::npos) << waiting.channels[0].detail;
+  EXPECT_EQ(rig.attempts(), attempts + 1);  // no attempt while backing off
+  rig.clear(Fault::disconnect);
+  expect_ok(rig.poll(1000ms), "first poll after the fault ended and the backoff ran out");
+  EXPECT_EQ(rig.attempts(), attempts + 2);
+}
+
+TEST_P(DriverAgainstSimulator, DetectorTemperatureOutsideItsBandIsFlagged) {
+  sim::UvModelConfig model;
+  model.detector_temperature_c = 28.5;  // 3.5 C above the 25 C set point, band 2 C
+  Rig rig(GetParam(), model);
+  const Reading r = rig.poll();
+  expect_ok(r, "warm detector");
+  ASSERT_TRUE(r.detector_temperature_c);
+  EXPECT_NEAR(*r.detector_temperature_c, 28.5, 0.3);
+  EXPECT_TRUE(r.temperature_out_of_band);
+}
+
+TEST_P(DriverAgainstSimulator, RandomFaultMixNeverCrashesOrHangsAndEndsHealthy) {
+  Rig rig(GetParam());
+  for (Fault f : {Fault::no_response, Fault::corrupt_crc, Fault::garbage, Fault::exception, Fault::out_of_range})
+    rig.station.faults().set(f, 0.15);
+  std::set<ChannelStatus> seen;
+  for (int i = 0; i < 30; ++i) {
+    const Reading r = rig.poll();
+    ASSERT_EQ(r.channels.size(), 4u);
+    for (const auto& c : r.channels) seen.insert(c.status);
+  }
+  EXPECT_TRUE(seen.contains(ChannelStatus::ok));
+  EXPECT_GE(seen.size(), 3u);
+  rig.station.faults().clear_all();
+  ASSERT_TRUE(rig.server->await_applied());
+  expect_ok(rig.poll(), "after the mix");
+}
+
+INSTANTIATE_TEST_SUITE_P(Protocols, DriverAgainstSimulator, ::testing::Values(Proto::tcp, Proto::rtu, Proto::line),
+                         [](const auto& info) { return proto_name(info.param); });
+
+TEST(ModbusTcpDriver, ReconnectBacksOffDoublingToTheMaximumAndRecoversWhenTheServerReturns) {
+  Rig rig(Proto::tcp);
+  expect_ok(rig.poll(), "before");
+  const int port = rig.port;
+  rig.server.reset();  // the device is gone
+  expect_all(rig.poll(1ms), {ChannelStatus::disconnected}, "lost");
+  const int a = rig.attempts();
+  expect_all(rig.poll(1ms), {ChannelStatus::disconnected}, "refused");  // attempt, wait 1 s
+  EXPECT_EQ(rig.attempts(), a + 1);
+  rig.poll(999ms);
+  EXPECT_EQ(rig.attempts(), a + 1);
+  rig.poll(1ms);  // 1 s after the failure: attempt, wait 2 s
+  EXPECT_EQ(rig.attempts(), a + 2);
+  rig.poll(1999ms);
+  EXPECT_EQ(rig.attempts(), a + 2);
+  rig.poll(1ms);  // attempt, wait 4 s
+  EXPECT_EQ(rig.attempts(), a + 3);
+  rig.poll(4000ms);  // attempt, wait stays 4 s (the maximum)
+  EXPECT_EQ(rig.attempts(), a + 4);
+  rig.poll(3999ms);
+  EXPECT_EQ(rig.attempts(), a + 4);
+  rig.start_tcp(port);
+  expect_ok(rig.poll(1ms), "server back on the same port");
+  EXPECT_EQ(rig.attempts(), a + 5);
+}
+
+TEST(ModbusTcpDriver, IllegalAddressFailsOnlyItsOwnRequest) {
+  ModbusChannel outside;
+  outside.spec.name = "outside_map";
+  outside.address = 200;
+  outside.type = ValueType::uint16;
+  Rig rig(Proto::tcp, {}, {outside});
+  ASSERT_EQ(rig.modbus->plan().blocks.size(), 2u);  // registers 0..8 and 200
+  const Reading r = rig.poll();
+  ASSERT_EQ(r.channels.size(), 5u);
+  for (int i = 0; i < 4; ++i) EXPECT_EQ(r.channels[i].status, ChannelStatus::ok) << r.channels[i].detail;
+  EXPECT_EQ(r.channels[4].status, ChannelStatus::modbus_exception);
+  EXPECT_EQ(r.channels[4].detail, "ILLEGAL_DATA_ADDRESS");
+}
+
+TEST(SimulatedDriver, ServesTheBuiltInStationOverLoopbackModbusTcp) {
+  const char* text = R"(
+[[instrument]]
+name = "sim"
+driver = "simulated"
+timeout_ms = 500
+[instrument.simulation]
+seed = 5
+cloudiness = 0.5
+)";
+  auto configs = parse_instruments(toml::parse(text), "inline.toml");
+  ASSERT_TRUE(configs) << configs.message();
+  ManualClock clock(parse_iso8601("2024-06-21T12:00:00Z")->utc);
+  EXPECT_FALSE(make_instrument(configs->front(), clock));  // no site: refused with a message
+  const StationSite site{46.8123, 6.9422, 491};
+  auto inst = make_instrument(configs->front(), clock, site);
+  ASSERT_TRUE(inst) << inst.message();
+  const Reading r = (*inst)->poll();
+  expect_ok(r, "simulated");
+  EXPECT_EQ((*inst)->name(), "sim");
+  sim::UvModelConfig m;
+  m.seed = 5;
+  m.cloudiness = 0.5;
+  m.latitude_deg = site.latitude_deg;
+  m.longitude_deg = site.longitude_deg;
+  m.elevation_m = site.elevation_m;
+  EXPECT_FLOAT_EQ(static_cast<float>(r.channels[0].value), static_cast<float>(sim::UvModel(m).sample(r.time).global_wm2));
+}
+
+}  // namespace
+}  // namespace uvdose::drivers
