@@ -109,8 +109,7 @@ std::string escape(std::string_view bytes) {
 }
 
 LineFramer::LineFramer(std::string terminator, std::size_t max_line_bytes)
-    : terminator_(std::move(terminator)), max_line_bytes_(max_line_bytes) {
-  if (terminator_.empty()) terminator_ = "\n";
+    : terminator_(terminator.empty() ? std::string(1, '\n') : std::move(terminator)), max_line_bytes_(max_line_bytes) {
   buffer_.reserve(max_line_bytes_ + terminator_.size());
 }
 
