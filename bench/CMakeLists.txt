@@ -6,3 +6,6 @@ target_link_libraries(bench_solar PRIVATE uvdose_engine benchmark::benchmark)
 # Exposure geometry (issue 3): view-factor error against run time, direct visibility throughput.
 add_executable(bench_geometry bench_geometry.cpp)
 target_link_libraries(bench_geometry PRIVATE uvdose_engine)
+# Instrument drivers against the in-process simulator (issue 4).
+add_executable(bench_drivers bench_drivers.cpp)
+target_link_libraries(bench_drivers PRIVATE uvdose_drivers benchmark::benchmark)

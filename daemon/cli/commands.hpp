@@ -16,5 +16,8 @@ void register_backup(CLI::App& app, Runner& run);
 void register_expose(CLI::App& app, Runner& run);
 void register_mannequin(CLI::App& app, Runner& run);
 void register_viewfactors(CLI::App& app, Runner& run);
+// Instruments (drivers/): poll them, or run the simulated station.
+void register_poll(CLI::App& app, Runner& run);
+void register_simulate_instrument(CLI::App& app, Runner& run);
 
 }  // namespace uvdose::cli

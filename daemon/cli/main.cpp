@@ -17,6 +17,8 @@ int main(int argc, char** argv) {
   uvdose::cli::register_expose(app, run);
   uvdose::cli::register_mannequin(app, run);
   uvdose::cli::register_viewfactors(app, run);
+  uvdose::cli::register_poll(app, run);
+  uvdose::cli::register_simulate_instrument(app, run);
   spdlog::set_default_logger(spdlog::stderr_color_mt("uvdose"));
   try {
     app.parse(argc, argv);
