@@ -15,9 +15,16 @@ add_library(uvdose_daemon STATIC
   alerts/outbox_worker.cpp
   process/instance_lock.cpp
   process/systemd_notify.cpp
+  config/daemon_config.cpp
+  loop/clock_wait.cpp
+  loop/instrument_poller.cpp
+  loop/minute_loop.cpp
+  http/event_broker.cpp
+  http/http_server.cpp
+  http/map_renderer.cpp
 )
 target_include_directories(uvdose_daemon PUBLIC ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/generated)
-target_link_libraries(uvdose_daemon PUBLIC uvdose_engine tomlplusplus::tomlplusplus SQLite::SQLite3
+target_link_libraries(uvdose_daemon PUBLIC uvdose_engine uvdose_drivers tomlplusplus::tomlplusplus SQLite::SQLite3
   PkgConfig::SYSTEMD PkgConfig::HTTPLIB nlohmann_json::nlohmann_json spdlog::spdlog fmt::fmt Threads::Threads)
 
 add_library(uvdose_cli STATIC

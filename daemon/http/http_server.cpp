@@ -323,7 +323,8 @@ void HttpServer::routes() {
   svr.set_error_handler([](const httplib::Request& req, httplib::Response& res) {
     if (!res.body.empty()) return;
     const int status = res.status;
-    problem(res, status, httplib::detail::status_message(status), "no resource here for " + req.method + " " + req.path,
+    problem(res, status, status == 404 ? "Not Found" : status == 405 ? "Method Not Allowed" : "Request Error",
+            "no resource here for " + req.method + " " + req.path,
             req.path);
   });
 
