@@ -127,6 +127,12 @@ int run(const Options& opt) {
     spdlog::error("{}", s.message());
     return 2;
   }
+  // Virtual time starts now that bodies and view factors are ready, at the minute to resume.
+  if (auto* sim = dynamic_cast<drivers::SimulatedClock*>(clock.get())) sim->rebase(loop.resume_minute());
+  if (auto s = loop.start_polling(); !s) {
+    spdlog::error("{}", s.message());
+    return 2;
+  }
   outbox.start();
   http::EventBroker events;
   std::unique_ptr<http::HttpServer> server;

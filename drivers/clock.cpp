@@ -19,6 +19,11 @@ SimulatedClock::SimulatedClock(UtcMillis start, double speed)
   if (!(speed > 0)) throw std::invalid_argument("SimulatedClock: speed must be > 0");
 }
 
+void SimulatedClock::rebase(UtcMillis start) {
+  start_ = start;
+  real_start_ = std::chrono::steady_clock::now();
+}
+
 UtcMillis SimulatedClock::now() const {
   const std::chrono::duration<double, std::milli> real = std::chrono::steady_clock::now() - real_start_;
   return start_ + std::chrono::milliseconds(static_cast<long long>(real.count() * speed_));

@@ -31,6 +31,10 @@ class SimulatedClock final : public Clock {
   UtcMillis now() const override;
   void sleep_until(UtcMillis t) override;
   double speed() const { return speed_; }
+  // Virtual time restarts at `start` now: a daemon re-anchors its clock once it is ready, so that
+  // the seconds it spent building bodies do not become skipped virtual minutes. Call it before
+  // other threads use the clock.
+  void rebase(UtcMillis start);
 
  private:
   UtcMillis start_;

@@ -327,7 +327,7 @@ SimulatedSettings read_simulation(const Reader& r) {
   if (!n->is_table()) r.fail(n, "simulation", "expected a table [instrument.simulation]");
   Reader sr = r.sub(*n->as_table(), r.context() + ": simulation");
   sr.only({"seed", "latitude_deg", "longitude_deg", "elevation_m", "ozone_du", "albedo", "cloudiness",
-           "noise_fraction", "dark_offset_wm2", "detector_temperature_c", "faults"});
+           "noise_fraction", "dark_offset_wm2", "detector_temperature_c", "update_interval_s", "faults"});
   auto& m = s.model;
   if (auto seed = sr.integer("seed", 0, std::numeric_limits<long long>::max())) m.seed = static_cast<std::uint64_t>(*seed);
   auto lat = sr.number("latitude_deg", -90, 90);
@@ -347,6 +347,7 @@ SimulatedSettings read_simulation(const Reader& r) {
   set_if(sr.number("noise_fraction", 0, 1), m.noise_fraction);
   set_if(sr.number("dark_offset_wm2", -1, 1), m.dark_offset_wm2);
   set_if(sr.number("detector_temperature_c", -40, 80), m.detector_temperature_c);
+  set_if(sr.number("update_interval_s", 0, 3600), m.update_interval_s);
   if (auto f = sr.string("faults")) {
     sim::FaultInjector probe;
     if (auto st = sim::apply_fault_spec(probe, *f); !st) sr.fail(sr.get("faults"), "faults", st.message());

@@ -71,3 +71,9 @@ gtest_discover_tests(drivers_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 60)
 add_test(NAME cli.poll_and_simulate COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/drivers/poll_cli_test.sh
          $<TARGET_FILE:uvdose> ${PROJECT_SOURCE_DIR})
 set_tests_properties(cli.poll_and_simulate PROPERTIES TIMEOUT 120)
+# uvdosed as a process: a simulated day end to end (against `uvdose expose`), and kill -9.
+add_test(NAME daemon.e2e_day COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/daemon/daemon_e2e_test.py
+         $<TARGET_FILE:uvdosed> $<TARGET_FILE:uvdose>)
+add_test(NAME daemon.kill9_restart COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/daemon/daemon_kill_test.py
+         $<TARGET_FILE:uvdosed>)
+set_tests_properties(daemon.e2e_day daemon.kill9_restart PROPERTIES TIMEOUT 900)

@@ -2,6 +2,7 @@
 // through the drivers' own parser; profiles through the engine's profile parser.
 #include "daemon/config/daemon_config.hpp"
 
+#include <cmath>
 #include <filesystem>
 #include <set>
 #include <sstream>
@@ -38,8 +39,6 @@ void for_each_table(const toml::table& root, const std::string& file, const char
 }
 
 void parse_loop(TableReader r, LoopSettings& s) {
-  s.sample_interval_s = static_cast<int>(r.integer("sample_interval_s", s.sample_interval_s, 1, 60));
-  if (60 % s.sample_interval_s != 0) r.fail("sample_interval_s", "must divide 60 (1, 2, 3, 4, 5, 6, 10, 12, 15, 20, 30, 60)");
   s.close_delay_ms = static_cast<int>(r.integer("close_delay_ms", s.close_delay_ms, 0, 30000));
   s.max_interpolation_gap_min = static_cast<int>(r.integer("max_interpolation_gap_min", s.max_interpolation_gap_min, 0, 60));
   s.max_backfill_missing_min = static_cast<int>(r.integer("max_backfill_missing_min", s.max_backfill_missing_min, 0, 525600));
@@ -119,9 +118,15 @@ Result<DaemonConfig> parse_daemon_config(const toml::table& root, const std::str
     if (!instruments) return instruments.error();
     c.instruments = std::move(*instruments);
     std::set<std::string> names;
-    for (const auto& i : c.instruments)
+    for (const auto& i : c.instruments) {
       if (!names.insert(i.name).second)
         throw ConfigError(file + ":" + std::to_string(i.line) + ": instrument name '" + i.name + "' used twice");
+      // The daemon samples on a grid aligned to the UTC minute.
+      const double p = i.poll_interval_s;
+      if (p < 1 || p > 60 || p != std::floor(p) || 60 % static_cast<int>(p) != 0)
+        throw ConfigError(file + ":" + std::to_string(i.line) + ": instrument " + i.name +
+                          ".poll_interval_s: must be a whole divisor of 60 s (1, 2, 3, 4, 5, 6, 10, 12, 15, 20, 30, 60)");
+    }
 
     auto table = [&](const char* key) -> const toml::table* {
       const toml::node* n = root.get(key);

@@ -18,8 +18,9 @@
 
 namespace uvdose::config {
 
+// Each instrument is sampled every instrument.poll_interval_s (a divisor of 60); a minute's
+// value is the mean of its samples.
 struct LoopSettings {
-  int sample_interval_s = 60;       // polls per minute = 60 / sample_interval_s; the minute is their mean
   int close_delay_ms = 2000;        // wait after the minute ends for late samples
   int max_interpolation_gap_min = 0;  // 0: never interpolate; else gaps up to this are filled
   int max_backfill_missing_min = 10080;  // after downtime, at most a week of "missing" rows

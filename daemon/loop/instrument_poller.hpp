@@ -38,6 +38,7 @@ class InstrumentPoller {
   void start(UtcMillis first_slot);
   void stop();
   const std::string& name() const { return name_; }
+  std::chrono::milliseconds interval() const { return interval_; }
 
   // Blocks until the slot starting at `slot_start` was polled (or skipped), the real-time
   // `deadline` passes, or stop; true when the slot is done.

@@ -67,7 +67,8 @@ Status MinuteLoop::start_instruments() {
   for (const auto& ic : config_.instruments) {
     auto instrument = drivers::make_instrument(ic, clock_, site);
     if (!instrument) return make_error("instrument " + ic.name + ": " + instrument.message());
-    pollers_.push_back(std::make_unique<InstrumentPoller>(std::move(*instrument), clock_, config_.loop.sample_interval_s));
+    pollers_.push_back(std::make_unique<InstrumentPoller>(std::move(*instrument), clock_,
+                                                          static_cast<int>(ic.poll_interval_s)));
   }
   for (auto& p : pollers_) p->start(next_minute_);
   return Ok{};
@@ -142,7 +143,6 @@ Status MinuteLoop::initialize() {
   }
   replay_stored_minutes();
   if (last) backfill_missing(next_minute_);
-  if (auto s = start_instruments(); !s) return s;
   spdlog::info("minute loop ready: {} instrument(s), {} profile(s), first minute {}", pollers_.size(), profiles_.size(),
                format_iso8601(next_minute_));
   return Ok{};
@@ -227,19 +227,31 @@ void MinuteLoop::apply_pending_reload() {
     config_ = std::move(previous);
     return;
   }
-  if (auto s = start_instruments(); !s) spdlog::error("reload: {}", s.message());
+  if (polling_) {
+    if (auto s = start_instruments(); !s) spdlog::error("reload: {}", s.message());
+  }
   if (outbox_) outbox_->set_targets(config_.targets);
   spdlog::info("configuration reloaded from {}", config_.file);
 }
 
+Status MinuteLoop::start_polling() {
+  if (polling_) return Ok{};
+  if (auto s = start_instruments(); !s) return s;
+  polling_ = true;
+  return Ok{};
+}
+
 void MinuteLoop::run(StopSignal& stop) {
+  if (auto s = start_polling(); !s) {
+    spdlog::error("{}", s.message());
+    return;
+  }
   while (!stop.requested()) {
     const UtcMillis minute = next_minute_;
     if (!stop.wait_until(clock_, minute + kMinute + milliseconds(config_.loop.close_delay_ms))) return;
     // Give each instrument until its slots of the minute are done, bounded in real time.
     const auto deadline = steady_clock::now() + seconds(5);
-    const auto last_slot = minute + kMinute - seconds(config_.loop.sample_interval_s);
-    for (auto& p : pollers_) p->wait_slot_done(last_slot, deadline);
+    for (auto& p : pollers_) p->wait_slot_done(minute + kMinute - p->interval(), deadline);
     process_next_minute();
   }
 }
@@ -257,10 +269,10 @@ void MinuteLoop::process_minute(UtcMillis minute) {
   row.minute_utc_s = unix_s(minute);
 
   RoleMean role[4];  // global, diffuse, direct_normal, reflected
-  const int slots = 60 / config_.loop.sample_interval_s;
-  int samples = 0;
+  int slots = 0, samples = 0;
   bool fault = false, temperature_out = false;
   for (auto& p : pollers_) {
+    slots += static_cast<int>(kMinute / p->interval());
     for (auto& sr : p->take(minute, minute + kMinute)) {
       const auto& r = sr.reading;
       bool sample_used = false;

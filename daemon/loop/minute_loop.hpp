@@ -40,6 +40,8 @@ class MinuteLoop {
   Status initialize();
   // The first minute this loop will process (after what the database already holds).
   UtcMillis resume_minute() const { return next_minute_; }
+  // Starts the instrument pollers (run() does it when not done yet).
+  Status start_polling();
   // Processes minutes until `stop` is requested; finishes the minute in flight first.
   void run(StopSignal& stop);
   // Processes the minute starting at next_minute() with whatever samples arrived (tests).
@@ -89,6 +91,7 @@ class MinuteLoop {
   const date::time_zone* station_zone_ = nullptr;
 
   std::vector<std::unique_ptr<InstrumentPoller>> pollers_;
+  bool polling_ = false;
   std::vector<ProfileRuntime> profiles_;
   UtcMillis next_minute_{};
   std::deque<store::MinuteCommit> pending_;  // minutes the database refused, in order

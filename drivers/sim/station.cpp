@@ -101,13 +101,18 @@ std::vector<std::string> line_fields(const UvSample& s, std::uint64_t sequence) 
 
 UvSample Station::current(const FaultDecision& d) {
   std::lock_guard lock(mutex_);
+  UtcMillis t = clock_.now();
+  if (const double interval_s = model_.config().update_interval_s; interval_s > 0) {
+    const auto interval = std::chrono::milliseconds(static_cast<long long>(interval_s * 1000));
+    t = UtcMillis((t.time_since_epoch() / interval) * interval);  // start of the refresh interval
+  }
   UvSample s;
   if (d.stuck) {
-    if (!frozen_) frozen_ = model_.sample(clock_.now());
+    if (!frozen_) frozen_ = model_.sample(t);
     s = *frozen_;
   } else {
     frozen_.reset();
-    s = model_.sample(clock_.now());
+    s = model_.sample(t);
   }
   if (d.out_of_range) {
     const double v = faults_.parameters().out_of_range_wm2;

@@ -22,6 +22,9 @@ struct UvModelConfig {
   double noise_floor_wm2 = 2e-5;        // 1-sigma absolute sensor noise
   double dark_offset_wm2 = -3e-4;       // what the detector reads in the dark (slightly negative)
   double detector_temperature_c = 25;   // the 501's thermostat set point
+  // A logger refreshes its registers once per interval (0: continuously). Readings inside one
+  // interval are then identical, which makes virtual-time runs reproducible to the bit.
+  double update_interval_s = 0;
 };
 
 struct UvSample {
