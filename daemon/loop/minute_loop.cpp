@@ -249,11 +249,16 @@ void MinuteLoop::run(StopSignal& stop) {
   while (!stop.requested()) {
     const UtcMillis minute = next_minute_;
     if (!stop.wait_until(clock_, minute + kMinute + milliseconds(config_.loop.close_delay_ms))) return;
-    // Give each instrument until its slots of the minute are done, bounded in real time.
-    const auto deadline = steady_clock::now() + seconds(5);
-    for (auto& p : pollers_) p->wait_slot_done(minute + kMinute - p->interval(), deadline);
+    wait_for_samples(seconds(5));
     process_next_minute();
   }
+}
+
+void MinuteLoop::wait_for_samples(std::chrono::steady_clock::duration limit) {
+  // Each instrument gets until its last slot of the minute is done, bounded in real time, so a
+  // dead instrument costs at most `limit` and never a minute.
+  const auto deadline = steady_clock::now() + limit;
+  for (auto& p : pollers_) p->wait_slot_done(next_minute_ + kMinute - p->interval(), deadline);
 }
 
 void MinuteLoop::process_next_minute() {

@@ -44,8 +44,11 @@ class MinuteLoop {
   Status start_polling();
   // Processes minutes until `stop` is requested; finishes the minute in flight first.
   void run(StopSignal& stop);
-  // Processes the minute starting at next_minute() with whatever samples arrived (tests).
+  // Waits (bounded in real time) until every poller finished its slots of the next minute.
+  void wait_for_samples(std::chrono::steady_clock::duration limit);
+  // Processes the minute starting at resume_minute() with the samples that arrived, then moves on.
   void process_next_minute();
+  std::shared_ptr<const Snapshot> snapshot() const { return snapshots_.load(); }
   // Adopts a new configuration at the next minute boundary; doses are kept.
   void request_reload(config::DaemonConfig config);
 
