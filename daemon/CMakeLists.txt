@@ -20,3 +20,5 @@ install(TARGETS uvdose uvdosed RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 
 # `uvdose expose`: the dose of a profile over a file of minute records (the daemon's code path).
 target_sources(uvdose_cli PRIVATE cli/expose_job.cpp cli/cmd_expose.cpp)
+# `uvdose expose` pictures: PLY with vertex colours and PNG views of the total dose (engine/render).
+target_sources(uvdose_cli PRIVATE cli/expose_render.cpp)

@@ -35,3 +35,11 @@ add_library(uvdose_geometry
 target_include_directories(uvdose_geometry PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(uvdose_geometry PUBLIC spdlog::spdlog fmt::fmt Threads::Threads embree PRIVATE assimp::assimp PNG::PNG)
 target_link_libraries(uvdose_engine PUBLIC uvdose_geometry)
+# Renders (issue 3, item 9): colour maps, a 5x7 bitmap font, PNG through libpng, Embree
+# orthographic views with a colour bar, and PLY with vertex colours.
+target_sources(uvdose_geometry PRIVATE
+  render/colormap.cpp
+  render/bitmap_font.cpp
+  render/image.cpp
+  render/render.cpp
+)

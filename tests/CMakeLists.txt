@@ -41,3 +41,15 @@ target_link_libraries(geometry_tests PRIVATE uvdose_engine GTest::gtest_main)
 target_compile_definitions(geometry_tests PRIVATE UVDOSE_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data")
 gtest_discover_tests(geometry_tests DISCOVERY_TIMEOUT 60)
 add_test(NAME cli.geometry COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/geometry_cli_test.sh $<TARGET_FILE:uvdose>)
+# Renders (issue 3, item 9): colour maps, font, PNG, Embree views, PLY colours, `uvdose expose` pictures.
+# One rendered PNG per map is kept in ${CMAKE_BINARY_DIR}/artefacts to be looked at.
+find_package(assimp REQUIRED)
+add_executable(render_tests
+  engine/render_test.cpp
+  cli/expose_render_test.cpp
+)
+target_include_directories(render_tests PRIVATE ${PROJECT_SOURCE_DIR})
+target_link_libraries(render_tests PRIVATE uvdose_engine uvdose_cli assimp::assimp GTest::gtest_main)
+target_compile_definitions(render_tests PRIVATE UVDOSE_ARTEFACT_DIR="${CMAKE_BINARY_DIR}/artefacts")
+gtest_discover_tests(render_tests DISCOVERY_TIMEOUT 60)
+add_test(NAME cli.expose_render COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/expose_render_cli_test.sh $<TARGET_FILE:uvdose>)

@@ -7,7 +7,9 @@
 
 #include "daemon/cli/commands.hpp"
 #include "daemon/cli/expose_job.hpp"
+#include "daemon/cli/expose_render.hpp"
 #include "engine/exposure/mannequin_provider.hpp"
+#include "engine/profile/profile.hpp"
 
 namespace uvdose::cli {
 namespace {
@@ -18,6 +20,10 @@ struct ExposeCommand {
   std::string time_is = "start";
   exposure::MannequinBodySettings mannequin;
   bool no_progress = false;
+  // Pictures of the run's total dose.
+  std::string colour_map = "both";
+  double scale_max_jm2 = 0;
+  bool no_render = false;
 };
 
 int run(ExposeCommand& cmd) {
@@ -36,8 +42,21 @@ int run(ExposeCommand& cmd) {
   }
   ExposeDependencies deps;
   deps.bodies = std::move(provider.value());
-  // INTEGRATION POINT (render module): set deps.render to write the PLY with vertex colours and
-  // the PNG views of the final dose once the geometry side's render module is in the tree.
+  // The render module: PLY with vertex colours and PNG views of the total dose of the whole run.
+  if (!cmd.no_render) {
+    auto maps = parse_render_maps(cmd.colour_map);
+    if (!maps) {
+      std::cerr << "uvdose expose: --colour-map: " << maps.message() << "\n";
+      return 1;
+    }
+    ExposeRenderSettings pictures;
+    pictures.maps = std::move(maps.value());
+    pictures.scale_max_jm2 = cmd.scale_max_jm2;
+    pictures.threads = cmd.mannequin.visibility.threads;
+    // The title names the profile; a profile that fails to load is reported by run_expose itself.
+    if (auto prof = profile::load_profile(cmd.job.profile_path)) pictures.title = prof->name;
+    deps.render = make_expose_render(std::move(pictures));
+  }
   return run_expose(cmd.job, deps, std::cout, std::cerr);
 }
 
@@ -71,6 +90,11 @@ void register_expose(CLI::App& app, Runner& run_command) {
   sub->add_option("--threads", cmd->mannequin.visibility.threads, "threads (0: all)");
   sub->add_option("--cache-dir", cmd->mannequin.visibility.cache_dir, "view-factor cache directory");
   sub->add_flag("--no-progress", cmd->no_progress, "no progress bar even on a terminal");
+  sub->add_option("--colour-map", cmd->colour_map, "pictures in the paper's false colour, viridis, or both")
+      ->check(CLI::IsMember({"paper", "viridis", "both"}));
+  sub->add_option("--scale-max", cmd->scale_max_jm2, "top of the colour scale, J/m2 (default: the largest vertex dose)")
+      ->check(CLI::PositiveNumber);
+  sub->add_flag("--no-render", cmd->no_render, "write no PLY or PNG pictures");
   sub->callback([&run_command, cmd] { run_command = [cmd] { return run(*cmd); }; });
 }
 

@@ -182,14 +182,15 @@ Result<Mesh> load_mesh(const std::string& path, const MeshLoadOptions& options) 
   return mesh;
 }
 
-Status write_ply(const Mesh& mesh, const std::string& path, const PlyWriteOptions& options) {
+namespace {
+
+// The PLY writer proper; `name` is the file (or "PLY stream") that error messages name.
+Status write_ply_to(const Mesh& mesh, std::ostream& out, const std::string& name, const PlyWriteOptions& options) {
   const std::size_t n = mesh.vertex_count();
   if (!options.vertex_rgb.empty() && options.vertex_rgb.size() != n)
-    return make_error(path + ": " + std::to_string(options.vertex_rgb.size()) + " colours for " + std::to_string(n) + " vertices");
+    return make_error(name + ": " + std::to_string(options.vertex_rgb.size()) + " colours for " + std::to_string(n) + " vertices");
   if (!options.vertex_quality.empty() && options.vertex_quality.size() != n)
-    return make_error(path + ": " + std::to_string(options.vertex_quality.size()) + " values for " + std::to_string(n) + " vertices");
-  std::ofstream out(path, std::ios::binary);
-  if (!out) return make_error(path + ": cannot open for writing");
+    return make_error(name + ": " + std::to_string(options.vertex_quality.size()) + " values for " + std::to_string(n) + " vertices");
   out.precision(9);
   out << "ply\nformat " << (options.binary ? "binary_little_endian" : "ascii") << " 1.0\n";
   out << "comment uvdose mesh: metres, Z up, facing +y\n";
@@ -230,9 +231,23 @@ Status write_ply(const Mesh& mesh, const std::string& path, const PlyWriteOption
       out << "3 " << t[0] << ' ' << t[1] << ' ' << t[2] << '\n';
     }
   }
+  if (!out) return make_error(name + ": write failed");
+  return Ok{};
+}
+
+}  // namespace
+
+Status write_ply(const Mesh& mesh, const std::string& path, const PlyWriteOptions& options) {
+  std::ofstream out(path, std::ios::binary);
+  if (!out) return make_error(path + ": cannot open for writing");
+  if (auto s = write_ply_to(mesh, out, path, options); !s) return s;
   out.close();
   if (!out) return make_error(path + ": write failed");
   return Ok{};
+}
+
+Status write_ply(const Mesh& mesh, std::ostream& out, const PlyWriteOptions& options) {
+  return write_ply_to(mesh, out, "PLY stream", options);
 }
 
 Status write_zone_csv(const Mesh& mesh, const std::string& path) {

@@ -5,6 +5,7 @@
 #include <array>
 #include <cstdint>
 #include <optional>
+#include <ostream>
 #include <span>
 #include <string>
 #include <vector>
@@ -47,6 +48,8 @@ struct PlyWriteOptions {
 
 // Writes x y z nx ny nz [red green blue] [quality] zone; zone names go in `comment zone <i> <name>`.
 Status write_ply(const Mesh& mesh, const std::string& path, const PlyWriteOptions& options = {});
+// The same bytes into a stream (e.g. a std::ostringstream for an HTTP response).
+Status write_ply(const Mesh& mesh, std::ostream& out, const PlyWriteOptions& options = {});
 
 // Writes the sidecar `vertex_index,zone` CSV that load_mesh reads back.
 Status write_zone_csv(const Mesh& mesh, const std::string& path);
