@@ -9,3 +9,7 @@ target_link_libraries(bench_geometry PRIVATE uvdose_engine)
 # Instrument drivers against the in-process simulator (issue 4).
 add_executable(bench_drivers bench_drivers.cpp)
 target_link_libraries(bench_drivers PRIVATE uvdose_drivers benchmark::benchmark)
+
+# Renders (issue 3, item 9): one 400x800 view of the 20k-vertex mannequin, PNG, render_dose_png.
+add_executable(bench_render bench_render.cpp)
+target_link_libraries(bench_render PRIVATE uvdose_engine)

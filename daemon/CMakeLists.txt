@@ -60,3 +60,5 @@ target_compile_definitions(uvdose_daemon PUBLIC
   UVDOSE_SOURCE_WEB_DIR="${CMAKE_CURRENT_SOURCE_DIR}/web")
 # `uvdose expose`: the dose of a profile over a file of minute records (the daemon's code path).
 target_sources(uvdose_cli PRIVATE cli/expose_job.cpp cli/cmd_expose.cpp)
+# `uvdose expose` pictures: PLY with vertex colours and PNG views of the total dose (engine/render).
+target_sources(uvdose_cli PRIVATE cli/expose_render.cpp)

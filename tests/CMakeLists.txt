@@ -77,3 +77,15 @@ add_test(NAME daemon.e2e_day COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR
 add_test(NAME daemon.kill9_restart COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/daemon/daemon_kill_test.py
          $<TARGET_FILE:uvdosed>)
 set_tests_properties(daemon.e2e_day daemon.kill9_restart PROPERTIES TIMEOUT 900)
+# Renders (issue 3, item 9): colour maps, font, PNG, Embree views, PLY colours, `uvdose expose` pictures.
+# One rendered PNG per map is kept in ${CMAKE_BINARY_DIR}/artefacts to be looked at.
+find_package(assimp REQUIRED)
+add_executable(render_tests
+  engine/render_test.cpp
+  cli/expose_render_test.cpp
+)
+target_include_directories(render_tests PRIVATE ${PROJECT_SOURCE_DIR})
+target_link_libraries(render_tests PRIVATE uvdose_engine uvdose_cli assimp::assimp GTest::gtest_main)
+target_compile_definitions(render_tests PRIVATE UVDOSE_ARTEFACT_DIR="${CMAKE_BINARY_DIR}/artefacts")
+gtest_discover_tests(render_tests DISCOVERY_TIMEOUT 60)
+add_test(NAME cli.expose_render COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/expose_render_cli_test.sh $<TARGET_FILE:uvdose>)
