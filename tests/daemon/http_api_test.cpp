@@ -189,7 +189,7 @@ TEST_F(HttpApiTest, MapsThroughTheRenderer) {
   EXPECT_EQ(r->get_header_value("Content-Type"), "image/png");
   expect_problem(client_->Get("/api/v1/profiles/gardener/map.png?view=sideways"), 400);
   expect_problem(client_->Get("/api/v1/profiles/nobody/map.png"), 404);
-  expect_problem(client_->Get("/api/v1/profiles/gardener/map.ply"), 501);
+  expect_problem(client_->Get("/api/v1/profiles/gardener/map.ply"), 501);  // this test server has no PLY renderer
 }
 
 TEST_F(HttpApiTest, MetricsFollowPrometheusNaming) {
