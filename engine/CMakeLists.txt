@@ -26,6 +26,7 @@ add_library(uvdose_geometry
   geometry/mesh_ops.cpp
   geometry/mesh_io.cpp
   geometry/mannequin.cpp
+  geometry/skinning.cpp
   visibility/embree_scene.cpp
   visibility/view_factors.cpp
   visibility/occluders.cpp

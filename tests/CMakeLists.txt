@@ -41,3 +41,8 @@ target_link_libraries(geometry_tests PRIVATE uvdose_engine GTest::gtest_main)
 target_compile_definitions(geometry_tests PRIVATE UVDOSE_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data")
 gtest_discover_tests(geometry_tests DISCOVERY_TIMEOUT 60)
 add_test(NAME cli.geometry COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/geometry_cli_test.sh $<TARGET_FILE:uvdose>)
+# One topology for all mannequin postures (branch topology): the skinning unit tests, and
+# `uvdose expose` over every shipped profile.
+target_sources(geometry_tests PRIVATE engine/geometry/skinning_test.cpp)
+add_test(NAME cli.expose_profiles COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/expose_profiles_test.sh $<TARGET_FILE:uvdose>
+         ${PROJECT_SOURCE_DIR})

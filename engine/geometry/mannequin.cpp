@@ -1,5 +1,5 @@
 // Parametric mannequin: skeleton, posture joint angles, part shapes, smooth-union signed distance,
-// surface-nets meshing and zone labelling (see mannequin.hpp).
+// surface-nets meshing of the rest pose, zone labelling, skin weights and posing (see mannequin.hpp).
 #include "engine/geometry/mannequin.hpp"
 
 #include <algorithm>
@@ -7,7 +7,10 @@
 #include <cmath>
 #include <cstdlib>
 #include <limits>
+#include <map>
+#include <mutex>
 #include <numbers>
+#include <tuple>
 
 #include "engine/common/parallel.hpp"
 #include "engine/geometry/mesh_ops.hpp"
@@ -19,6 +22,15 @@ constexpr double kRad = std::numbers::pi / 180.0;
 constexpr double kReferenceHeightM = 1.75;  // the proportions below are those of a 1.75 m adult
 // Smooth-union blend radius at the reference height: fills armpits, crotch and neck like soft tissue.
 constexpr double kBlendM = 0.025;
+// Skin-weight falloff at the reference height: a bone keeps influence on skin up to this much farther
+// from its parts than the nearest part is. It spreads each joint's bend over about +-6 cm of limb
+// (the knee: sqrt((r + band)^2 - r^2) with r = 5.5 cm), enough to keep triangles unfolded at 90-160
+// degree joints, small enough that the middle of a limb segment moves rigidly.
+constexpr double kSkinBandM = 0.035;
+// Reach of the weight averaging over the mesh at the reference height (20 rounds at standard
+// resolution, 2 at coarse). It halves the folded triangles at 90-degree hips and knees (measured
+// 0.4-0.8 % -> 0.1-0.2 % at standard); more averaging starts to pull skin into the body.
+constexpr double kSkinSmoothingM = 0.048;
 // Vertices per (area / h^2) that surface nets produce on this body (measured: about 1.25).
 constexpr double kVerticesPerCellArea = 1.25;
 constexpr double kReferenceAreaM2 = 1.85;
@@ -33,6 +45,19 @@ const std::array<std::string, kZoneCount> kZoneNames = {
     "hands_back", "palms", "thighs", "lower_legs", "feet"};
 
 enum class PartId { head, nose, ear, neck, chest, abdomen, pelvis, upper_arm, forearm, hand, thigh, shin, foot };
+
+// Bones of the skeleton: each part moves rigidly with one (the neck bends between trunk and head).
+// Limb bones come per side: right (x > 0) first, then left.
+enum Bone : std::uint16_t { pelvis_bone, trunk_bone, head_bone, kCentralBones };
+enum LimbBone : std::uint16_t { upper_arm_bone, forearm_bone, thigh_bone, shin_bone, foot_bone, kLimbBones };
+constexpr std::uint16_t kBoneCount = kCentralBones + 2 * kLimbBones;
+constexpr std::uint16_t limb_bone(LimbBone b, int side) { return std::uint16_t(kCentralBones + (side > 0 ? 0 : kLimbBones) + b); }
+
+// A bone's joint position and orientation (local -> body frame).
+struct Frame {
+  Vec3 origin;
+  Mat3 rotation;
+};
 
 double sgn(double v) { return double((v > 0) - (v < 0)); }
 
@@ -74,6 +99,8 @@ struct Part {
   double ra = 0, rb = 0;
   double lateral_scale = 1.0;  // round cone widened along local x (the foot)
   Vec3 lo, hi;          // body-frame bounding box
+  std::uint16_t bone = trunk_bone;
+  int blend_bone = -1;  // >= 0: the part bends from `bone` at its a end to this bone at its b end
 
   Vec3 to_local(Vec3 p) const { return transpose(rotation) * (p - origin); }
   double sdf(Vec3 p) const {
@@ -113,13 +140,13 @@ struct Part {
   }
 };
 
-Part ellipsoid(PartId id, int side, Vec3 centre, const Mat3& rotation, Vec3 semi) {
-  Part p{id, side, true, centre, rotation, semi, {}, {}, 0, 0, 1.0, {}, {}};
+Part ellipsoid(PartId id, int side, std::uint16_t bone, Vec3 centre, const Mat3& rotation, Vec3 semi) {
+  Part p{id, side, true, centre, rotation, semi, {}, {}, 0, 0, 1.0, {}, {}, bone, -1};
   p.compute_bounds();
   return p;
 }
-Part cone(PartId id, int side, Vec3 a, double ra, Vec3 b, double rb) {
-  Part p{id, side, false, {0, 0, 0}, Mat3::identity(), {}, a, b, ra, rb, 1.0, {}, {}};
+Part cone(PartId id, int side, std::uint16_t bone, Vec3 a, double ra, Vec3 b, double rb) {
+  Part p{id, side, false, {0, 0, 0}, Mat3::identity(), {}, a, b, ra, rb, 1.0, {}, {}, bone, -1};
   p.compute_bounds();
   return p;
 }
@@ -137,6 +164,7 @@ struct Pose {
 
 struct BodyModel {
   std::vector<Part> parts;
+  std::array<Frame, kBoneCount> bones;
   double blend_m = 0;
   Vec3 head_centre;    // for zone rules: head ellipsoid centre and frame
   Mat3 head_rotation;
@@ -162,6 +190,7 @@ struct BodyModel {
     return parts[best];
   }
   void translate(Vec3 t) {
+    for (auto& b : bones) b.origin += t;
     for (auto& p : parts) {
       p.origin += t;  // round cones keep their sphere centres in the (shifted) local frame
       p.compute_bounds();
@@ -217,23 +246,27 @@ BodyModel pose_parts(const Dimensions& d, const Pose& pose, Vec3 root) {
   m.abdomen_semi = {0.145 * g, 0.105 * g, 0.15 * s};
   m.chest_centre = trunk({0, 0, 0.38 * s});
   m.chest_semi = {0.165 * g, 0.11 * g, 0.19 * s};
-  m.parts.push_back(ellipsoid(PartId::pelvis, 0, m.pelvis_centre, Rp, m.pelvis_semi));
-  m.parts.push_back(ellipsoid(PartId::abdomen, 0, m.abdomen_centre, Rt, m.abdomen_semi));
-  m.parts.push_back(ellipsoid(PartId::chest, 0, m.chest_centre, Rt, m.chest_semi));
+  m.bones[pelvis_bone] = {root, Rp};
+  m.bones[trunk_bone] = {root, Rt};
+  m.parts.push_back(ellipsoid(PartId::pelvis, 0, pelvis_bone, m.pelvis_centre, Rp, m.pelvis_semi));
+  m.parts.push_back(ellipsoid(PartId::abdomen, 0, trunk_bone, m.abdomen_centre, Rt, m.abdomen_semi));
+  m.parts.push_back(ellipsoid(PartId::chest, 0, trunk_bone, m.chest_centre, Rt, m.chest_semi));
 
   // Neck and head.
   const Mat3 Rh = Rt * rx(-pose.neck_flexion);
   const Vec3 head_joint = trunk({0, 0, 0.67 * s});
-  m.parts.push_back(cone(PartId::neck, 0, trunk({0, -0.015 * s, 0.50 * s}), 0.060 * g, head_joint + Rh * Vec3{0, 0, 0.01 * s},
-                         0.052 * g));
+  m.bones[head_bone] = {head_joint, Rh};
+  m.parts.push_back(cone(PartId::neck, 0, trunk_bone, trunk({0, -0.015 * s, 0.50 * s}), 0.060 * g,
+                         head_joint + Rh * Vec3{0, 0, 0.01 * s}, 0.052 * g));
+  m.parts.back().blend_bone = head_bone;
   m.head_rotation = Rh;
   m.head_centre = head_joint + Rh * Vec3{0, 0.015 * s, 0.06 * s};
   m.head_semi = {0.075 * s, 0.098 * s, 0.112 * s};
-  m.parts.push_back(ellipsoid(PartId::head, 0, m.head_centre, Rh, m.head_semi));
-  m.parts.push_back(cone(PartId::nose, 0, head_joint + Rh * Vec3{0, 0.100 * s, 0.060 * s}, 0.011 * s,
+  m.parts.push_back(ellipsoid(PartId::head, 0, head_bone, m.head_centre, Rh, m.head_semi));
+  m.parts.push_back(cone(PartId::nose, 0, head_bone, head_joint + Rh * Vec3{0, 0.100 * s, 0.060 * s}, 0.011 * s,
                          head_joint + Rh * Vec3{0, 0.127 * s, 0.032 * s}, 0.013 * s));
   for (int side : {+1, -1})
-    m.parts.push_back(ellipsoid(PartId::ear, side, head_joint + Rh * Vec3{side * 0.076 * s, -0.005 * s, 0.06 * s}, Rh,
+    m.parts.push_back(ellipsoid(PartId::ear, side, head_bone, head_joint + Rh * Vec3{side * 0.076 * s, -0.005 * s, 0.06 * s}, Rh,
                                 {0.012 * s, 0.026 * s, 0.032 * s}));
 
   for (int side : {+1, -1}) {
@@ -244,10 +277,13 @@ BodyModel pose_parts(const Dimensions& d, const Pose& pose, Vec3 root) {
     const Vec3 elbow = shoulder + Rua * Vec3{0, 0, -d.upper_len};
     const Mat3 Rfa = Rua * rx(a.elbow_flexion);
     const Vec3 wrist = elbow + Rfa * Vec3{0, 0, -d.fore_len};
-    m.parts.push_back(cone(PartId::upper_arm, side, shoulder, 0.050 * g, elbow, 0.040 * g));
-    m.parts.push_back(cone(PartId::forearm, side, elbow, 0.040 * g, wrist, 0.028 * g));
-    // Hand: thickness along local x (palm towards the midline), width along y, length along -z.
-    m.parts.push_back(ellipsoid(PartId::hand, side, wrist + Rfa * Vec3{0, 0, -0.45 * d.hand_len}, Rfa,
+    m.bones[limb_bone(upper_arm_bone, side)] = {shoulder, Rua};
+    m.bones[limb_bone(forearm_bone, side)] = {elbow, Rfa};
+    m.parts.push_back(cone(PartId::upper_arm, side, limb_bone(upper_arm_bone, side), shoulder, 0.050 * g, elbow, 0.040 * g));
+    m.parts.push_back(cone(PartId::forearm, side, limb_bone(forearm_bone, side), elbow, 0.040 * g, wrist, 0.028 * g));
+    // Hand: thickness along local x (palm towards the midline), width along y, length along -z. It
+    // has no wrist joint: it moves with the forearm.
+    m.parts.push_back(ellipsoid(PartId::hand, side, limb_bone(forearm_bone, side), wrist + Rfa * Vec3{0, 0, -0.45 * d.hand_len}, Rfa,
                                 {0.014 * s, 0.042 * s, 0.5 * d.hand_len}));
     // Leg.
     const Vec3 hip = root + R0 * Vec3{side * d.hip_dx, 0, 0};
@@ -256,11 +292,15 @@ BodyModel pose_parts(const Dimensions& d, const Pose& pose, Vec3 root) {
     const Mat3 Rsh = Rth * rx(-a.knee_flexion);
     const Vec3 ankle = knee + Rsh * Vec3{0, 0, -d.shin_len};
     const Mat3 Rft = Rsh * rx(a.ankle_flexion);
-    m.parts.push_back(cone(PartId::thigh, side, hip, 0.085 * g, knee, 0.055 * g));
-    m.parts.push_back(cone(PartId::shin, side, knee, 0.052 * g, ankle, 0.033 * g));
+    m.bones[limb_bone(thigh_bone, side)] = {hip, Rth};
+    m.bones[limb_bone(shin_bone, side)] = {knee, Rsh};
+    m.bones[limb_bone(foot_bone, side)] = {ankle, Rft};
+    m.parts.push_back(cone(PartId::thigh, side, limb_bone(thigh_bone, side), hip, 0.085 * g, knee, 0.055 * g));
+    m.parts.push_back(cone(PartId::shin, side, limb_bone(shin_bone, side), knee, 0.052 * g, ankle, 0.033 * g));
     // Foot in its own frame at the ankle: spheres tangent to the sole plane, widened sideways.
     Part foot{PartId::foot, side, false, ankle, Rft, {}, {0, -0.025 * s, -(d.ankle_h - 0.035 * s)},
-              {0, 0.175 * s, -(d.ankle_h - 0.025 * s)}, 0.035 * s, 0.025 * s, 1.35, {}, {}};
+              {0, 0.175 * s, -(d.ankle_h - 0.025 * s)}, 0.035 * s, 0.025 * s, 1.35, {}, {},
+              limb_bone(foot_bone, side), -1};
     foot.compute_bounds();
     m.parts.push_back(foot);
   }
@@ -339,6 +379,19 @@ std::shared_ptr<BodyModel> build_model(const MannequinOptions& o) {
     if (lowest < 0) m->translate({0, 0, -lowest});
     return m;
   }
+  auto m = std::make_shared<BodyModel>(pose_parts(d, pose, {0, 0, d.hip_h}));
+  m->translate({0, 0, -min_z(*m)});
+  return m;
+}
+
+// The pose the body is meshed in: upright, arms abducted 30 degrees and legs 7 degrees (elbows at
+// standing's 10), so the arms stand clear of the trunk and the thighs clear of each other below the
+// crotch. The smooth union then hides no skin that a posture later pulls apart; only the joints'
+// own fillets (armpit, groin, neck) are shared.
+std::shared_ptr<BodyModel> build_rest_model(const MannequinOptions& o) {
+  const Dimensions d = dimensions(o);
+  Pose pose;
+  pose.right = pose.left = {0, 30, 10, 0, 7, 0, 0};
   auto m = std::make_shared<BodyModel>(pose_parts(d, pose, {0, 0, d.hip_h}));
   m->translate({0, 0, -min_z(*m)});
   return m;
@@ -491,9 +544,117 @@ std::uint16_t zone_of(const BodyModel& m, Vec3 p) {
   return head_back;
 }
 
+double smoothstep(double t) {
+  t = std::clamp(t, 0.0, 1.0);
+  return t * t * (3 - 2 * t);
+}
+
+// Skin weights from the parts' signed distances at the rest pose: a part d farther from the vertex
+// than the nearest part gives its bone 1 - smoothstep(d / band) (1 on the nearest part, fading to 0
+// at one band), a bone takes the largest of its parts, and the neck shares its weight between trunk
+// and head along its axis. The nearest part's bone always weighs 1 before normalisation, so weights
+// vary continuously across the surface, including where the nearest part changes. A few rounds of
+// averaging over mesh neighbours then round off the creases of that max-of-distances field (they fold
+// triangles at strongly bent joints); the K strongest bones of each vertex are kept.
+SkinWeights skin_weights_of(const BodyModel& rest, const Mesh& mesh, double band_m, int smoothing_rounds, int threads) {
+  constexpr int K = SkinWeights::kInfluences;
+  using Dense = std::array<double, kBoneCount>;
+  const std::size_t n = mesh.vertex_count();
+  std::vector<Dense> dense(n);
+  parallel_for(n, threads, 1024, [&](std::size_t begin, std::size_t end) {
+    std::vector<double> d(rest.parts.size());
+    for (std::size_t i = begin; i < end; ++i) {
+      const Vec3 p(mesh.positions_m[i]);
+      double d_min = 1e300;
+      for (std::size_t k = 0; k < rest.parts.size(); ++k) d_min = std::min(d_min, d[k] = rest.parts[k].sdf(p));
+      Dense& bone_w = dense[i];
+      bone_w.fill(0);
+      for (std::size_t k = 0; k < rest.parts.size(); ++k) {
+        const Part& part = rest.parts[k];
+        const double f = 1 - smoothstep((d[k] - d_min) / band_m);
+        if (f <= 0) continue;
+        if (part.blend_bone < 0) {
+          bone_w[part.bone] = std::max(bone_w[part.bone], f);
+          continue;
+        }
+        const Vec3 a = part.origin + part.rotation * part.a, b = part.origin + part.rotation * part.b;
+        const double t = smoothstep(dot(p - a, b - a) / dot(b - a, b - a));
+        bone_w[part.bone] = std::max(bone_w[part.bone], f * (1 - t));
+        bone_w[part.blend_bone] = std::max(bone_w[part.blend_bone], f * t);
+      }
+      double sum = 0;
+      for (double v : bone_w) sum += v;
+      for (double& v : bone_w) v /= sum;
+    }
+  });
+
+  // Vertex neighbours (compressed rows) for the averaging rounds.
+  std::vector<std::uint32_t> first(n + 1, 0), neighbours;
+  {
+    std::vector<std::pair<std::uint32_t, std::uint32_t>> edges;
+    edges.reserve(mesh.triangles.size() * 6);
+    for (const auto& t : mesh.triangles)
+      for (int e = 0; e < 3; ++e) {
+        edges.emplace_back(t[e], t[(e + 1) % 3]);
+        edges.emplace_back(t[(e + 1) % 3], t[e]);
+      }
+    std::sort(edges.begin(), edges.end());
+    edges.erase(std::unique(edges.begin(), edges.end()), edges.end());
+    for (const auto& [a, b] : edges) ++first[a + 1];
+    for (std::size_t i = 0; i < n; ++i) first[i + 1] += first[i];
+    neighbours.reserve(edges.size());
+    for (const auto& [a, b] : edges) neighbours.push_back(b);
+  }
+  std::vector<Dense> next(n);
+  for (int round = 0; round < smoothing_rounds; ++round) {
+    for (std::size_t i = 0; i < n; ++i) {
+      Dense mean{};
+      const std::uint32_t count = first[i + 1] - first[i];
+      for (std::uint32_t j = first[i]; j < first[i + 1]; ++j)
+        for (int b = 0; b < kBoneCount; ++b) mean[b] += dense[neighbours[j]][b];
+      for (int b = 0; b < kBoneCount; ++b) next[i][b] = count ? 0.5 * dense[i][b] + 0.5 * mean[b] / count : dense[i][b];
+    }
+    dense.swap(next);
+  }
+
+  SkinWeights w;
+  w.bone.resize(n);
+  w.weight.resize(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    const Dense& bone_w = dense[i];
+    // The K strongest bones, renormalised (a fifth influence is rare and always faint).
+    std::array<std::uint16_t, kBoneCount> order;
+    for (std::uint16_t b = 0; b < kBoneCount; ++b) order[b] = b;
+    std::partial_sort(order.begin(), order.begin() + K, order.end(),
+                      [&](std::uint16_t x, std::uint16_t y) { return bone_w[x] > bone_w[y] || (bone_w[x] == bone_w[y] && x < y); });
+    double sum = 0;
+    for (int k = 0; k < K; ++k) sum += bone_w[order[k]];
+    for (int k = 0; k < K; ++k) {
+      w.bone[i][k] = order[k];
+      w.weight[i][k] = float(bone_w[order[k]] / sum);
+    }
+  }
+  return w;
+}
+
+// The transform taking a bone from its rest frame to its posed frame, as applied to skin points.
+RigidTransform bone_motion(const Frame& rest, const Frame& posed) {
+  const Mat3 r = posed.rotation * transpose(rest.rotation);
+  return {r, posed.origin - r * rest.origin};
+}
+
 }  // namespace
 
 struct Mannequin::Model : BodyModel {};
+
+// The rest-pose mesh, its model and its skin weights: everything that does not depend on the
+// posture, shared by all postures of one (height, build, target vertex count).
+struct Mannequin::Rig {
+  Model rest;
+  Mesh mesh;
+  SkinWeights weights;
+  double grid_spacing_m = 0;
+};
 
 Result<Posture> parse_posture(const std::string& name) {
   for (Posture p : all_postures())
@@ -541,6 +702,43 @@ Result<int> parse_resolution(const std::string& text) {
 
 std::span<const std::string> mannequin_zone_names() { return kZoneNames; }
 
+// Meshes the rest pose and binds the skin, once per (height, build, target vertices) in the process:
+// a profile's eight postures then cost one meshing. The cache holds a handful of bodies; it is
+// emptied when full (built bodies keep their rig alive through their shared_ptr).
+Result<std::shared_ptr<const Mannequin::Rig>> Mannequin::rig_for(const MannequinOptions& o) {
+  static std::mutex mutex;
+  static std::map<std::tuple<double, double, int>, std::shared_ptr<const Rig>> cache;
+  constexpr std::size_t kMaxCachedRigs = 8;
+  const auto key = std::make_tuple(o.height_m, o.build, o.target_vertices);
+  const std::lock_guard lock(mutex);  // held while meshing: concurrent callers wait rather than mesh twice
+  if (auto it = cache.find(key); it != cache.end()) return it->second;
+
+  auto rig = std::make_shared<Rig>();
+  static_cast<BodyModel&>(rig->rest) = *build_rest_model(o);
+  const double s = o.height_m / kReferenceHeightM;
+  const double area_m2 = kReferenceAreaM2 * s * s * (0.35 + 0.65 * o.build);
+  const double h = std::sqrt(kVerticesPerCellArea * area_m2 / o.target_vertices);
+  RawMesh raw = surface_nets(rig->rest, h, o.threads);
+  raw.vertex_zone.resize(raw.positions_m.size());
+  for (std::size_t i = 0; i < raw.positions_m.size(); ++i) raw.vertex_zone[i] = zone_of(rig->rest, Vec3(raw.positions_m[i]));
+  raw.zone_names.assign(kZoneNames.begin(), kZoneNames.end());
+  auto mesh = finish_mesh(std::move(raw), "mannequin");
+  if (!mesh) return mesh.error();
+  // Exactly on the ground: surface-net vertices sit within a fraction of a cell of the zero set.
+  const double lift_m = -bounds_of(*mesh).lo.z;
+  transform(*mesh, Mat3::identity(), {0, 0, lift_m});
+  rig->rest.translate({0, 0, lift_m});
+  // Averaging rounds spread like a diffusion (reach ~ h sqrt(rounds)): scale them to one physical
+  // length so every resolution gets the same weights; capped for very fine meshes.
+  const int smoothing_rounds = int(std::min(200.0, std::round(std::pow(kSkinSmoothingM * s / h, 2))));
+  rig->weights = skin_weights_of(rig->rest, *mesh, kSkinBandM * s, smoothing_rounds, o.threads);
+  rig->mesh = std::move(*mesh);
+  rig->grid_spacing_m = h;
+  if (cache.size() >= kMaxCachedRigs) cache.clear();
+  cache.emplace(key, rig);
+  return std::shared_ptr<const Rig>(rig);
+}
+
 Result<Mannequin> Mannequin::build(const MannequinOptions& o) {
   if (!(o.height_m >= 0.5 && o.height_m <= 2.5)) return make_error("mannequin: height_m " + std::to_string(o.height_m) + " is outside [0.5, 2.5]");
   if (!(o.build >= 0.6 && o.build <= 1.8)) return make_error("mannequin: build " + std::to_string(o.build) + " is outside [0.6, 1.8]");
@@ -551,32 +749,43 @@ Result<Mannequin> Mannequin::build(const MannequinOptions& o) {
   if (!(o.trunk_flexion_deg >= 0 && o.trunk_flexion_deg <= 100))
     return make_error("mannequin: trunk_flexion_deg " + std::to_string(o.trunk_flexion_deg) + " is outside [0, 100]");
 
-  auto base = build_model(o);
-  auto model = std::make_shared<Mannequin::Model>();
-  static_cast<BodyModel&>(*model) = *base;
-  const double s = o.height_m / kReferenceHeightM;
-  const double area_m2 = kReferenceAreaM2 * s * s * (0.35 + 0.65 * o.build);
-  const double h = std::sqrt(kVerticesPerCellArea * area_m2 / o.target_vertices);
-  RawMesh raw = surface_nets(*model, h, o.threads);
-  raw.vertex_zone.resize(raw.positions_m.size());
-  for (std::size_t i = 0; i < raw.positions_m.size(); ++i) raw.vertex_zone[i] = zone_of(*model, Vec3(raw.positions_m[i]));
-  raw.zone_names.assign(kZoneNames.begin(), kZoneNames.end());
-  auto mesh = finish_mesh(std::move(raw), "mannequin");
-  if (!mesh) return mesh.error();
-  // Rest exactly on the ground (surface-net vertices sit within a fraction of a cell of the zero set),
-  // except a sitter whose feet do not reach it.
-  const Bounds b = bounds_of(*mesh);
-  const bool feet_hang = o.posture == Posture::sitting && b.lo.z > 0.5 * h;
+  auto rig = rig_for(o);
+  if (!rig) return rig.error();
   Mannequin result;
-  if (!feet_hang) {
-    transform(*mesh, Mat3::identity(), {0, 0, -b.lo.z});
-    model->translate({0, 0, -b.lo.z});
+  result.rig_ = *rig;
+  result.grid_spacing_m_ = (*rig)->grid_spacing_m;
+  if (o.rest_pose) {
+    result.model_ = std::shared_ptr<const Model>(*rig, &(*rig)->rest);
+    result.mesh_ = (*rig)->mesh;
+    result.bone_transforms_.assign(kBoneCount, RigidTransform{});
+    return result;
   }
-  result.model_ = model;
-  result.mesh_ = std::move(*mesh);
-  result.grid_spacing_m_ = h;
+
+  auto posed = std::make_shared<Model>();
+  static_cast<BodyModel&>(*posed) = *build_model(o);
+  const Model& rest = (*rig)->rest;
+  result.bone_transforms_.resize(kBoneCount);
+  for (std::uint16_t b = 0; b < kBoneCount; ++b) result.bone_transforms_[b] = bone_motion(rest.bones[b], posed->bones[b]);
+  Mesh mesh = (*rig)->mesh;
+  mesh.positions_m = skin_positions(mesh.positions_m, (*rig)->weights, result.bone_transforms_);
+  // Rest exactly on the ground (the skin sits within a fraction of a cell of the parts' surfaces and
+  // bulges slightly at flexed joints), except a sitter whose feet do not reach it.
+  const Bounds b = bounds_of(mesh);
+  const bool feet_hang = o.posture == Posture::sitting && b.lo.z > 0.5 * result.grid_spacing_m_;
+  if (!feet_hang) {
+    const Vec3 lift{0, 0, -b.lo.z};
+    for (auto& p : mesh.positions_m) p = (Vec3(p) + lift).to_float();
+    for (auto& t : result.bone_transforms_) t.translation_m += lift;
+    posed->translate(lift);
+  }
+  recompute_normals_and_areas(mesh);
+  result.model_ = posed;
+  result.mesh_ = std::move(mesh);
   return result;
 }
+
+const Mesh& Mannequin::rest_mesh() const { return rig_->mesh; }
+const SkinWeights& Mannequin::skin_weights() const { return rig_->weights; }
 
 double Mannequin::signed_distance_m(Vec3 p) const { return model_->sdf(p); }
 

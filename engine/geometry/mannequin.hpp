@@ -1,6 +1,14 @@
-// The built-in parametric adult: smooth parts (ellipsoids, round cones) on a posed skeleton,
-// joined by a smooth union and meshed as one closed surface (surface nets on a grid), so no
-// buried surface exists. Stands on z = 0 facing +y; lying postures rest on z = 0, head to +y.
+// The built-in parametric adult: smooth parts (ellipsoids, round cones) on a skeleton, joined by a
+// smooth union and meshed once, in a rest pose, as one closed surface (surface nets on a grid); the
+// interiors of joined parts are not meshed. Every posture is that mesh skinned to the posture's
+// joint angles, so all postures of one height, build and resolution share vertices, triangles and
+// zones (dose is summed per vertex across posture changes). Stands on z = 0 facing +y; lying
+// postures rest on z = 0, head to +y.
+//
+// Skin that a posture presses into another part (the back of the thigh against the calf when
+// kneeling, the belly fold when bending, the inner arm against the flank) stays in the mesh, inside
+// the posed body: ray-traced visibility gives it about zero view factor and no direct light, which
+// is right for skin in contact. The tests bound that buried fraction per posture.
 #pragma once
 
 #include <memory>
@@ -11,6 +19,7 @@
 
 #include "engine/common/result.hpp"
 #include "engine/geometry/mesh.hpp"
+#include "engine/geometry/skinning.hpp"
 #include "engine/geometry/vec3.hpp"
 
 namespace uvdose::geometry {
@@ -36,6 +45,7 @@ struct MannequinOptions {
   double seat_height_m = 0.45;      // sitting: top of the seat above the ground
   double trunk_flexion_deg = 75.0;  // bending: trunk angle from vertical (60-90 as in gardening)
   int threads = 0;                  // grid evaluation threads; 0: all
+  bool rest_pose = false;           // the unposed rest mesh itself (arms abducted 30 deg); ignores posture
 };
 
 class Mannequin {
@@ -44,14 +54,24 @@ class Mannequin {
 
   const Mesh& mesh() const& { return mesh_; }
   Mesh&& take_mesh() && { return std::move(mesh_); }
-  // Signed distance (approximate away from the surface) of the smooth body: < 0 inside.
+  // Signed distance (approximate away from the surface) of the smooth union of the posed parts: < 0 inside.
   double signed_distance_m(Vec3 p) const;
   double grid_spacing_m() const { return grid_spacing_m_; }
 
+  // The skinning behind mesh(): the shared rest-pose mesh, its weights and this posture's bone
+  // transforms (ground offset included), so mesh() positions == skin_positions(rest, weights, transforms).
+  const Mesh& rest_mesh() const;
+  const SkinWeights& skin_weights() const;
+  std::span<const RigidTransform> bone_transforms() const { return bone_transforms_; }
+
  private:
   struct Model;
+  struct Rig;
+  static Result<std::shared_ptr<const Rig>> rig_for(const MannequinOptions& options);
   std::shared_ptr<const Model> model_;
+  std::shared_ptr<const Rig> rig_;
   Mesh mesh_;
+  std::vector<RigidTransform> bone_transforms_;
   double grid_spacing_m_ = 0;
 };
 
