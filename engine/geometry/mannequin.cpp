@@ -24,12 +24,13 @@ constexpr double kReferenceHeightM = 1.75;  // the proportions below are those o
 constexpr double kBlendM = 0.025;
 // Skin-weight falloff at the reference height: a bone keeps influence on skin up to this much farther
 // from its parts than the nearest part is. It spreads each joint's bend over about +-6 cm of limb
-// (the knee: sqrt((r + band)^2 - r^2) with r = 5.5 cm), enough to keep triangles unfolded at 90-160
-// degree joints, small enough that the middle of a limb segment moves rigidly.
+// (the knee: sqrt((r + band)^2 - r^2) with r = 5.5 cm) while the middle of a limb segment moves
+// rigidly. Wider bands fold fewer triangles but pull blended skin off the parts even in mild
+// postures (measured at 5-10 cm: 0.3-1.7 % of standing's skin 1 cm inside the body; 0 at 3.5 cm).
 constexpr double kSkinBandM = 0.035;
 // Reach of the weight averaging over the mesh at the reference height (20 rounds at standard
-// resolution, 2 at coarse). It halves the folded triangles at 90-degree hips and knees (measured
-// 0.4-0.8 % -> 0.1-0.2 % at standard); more averaging starts to pull skin into the body.
+// resolution, 2 at coarse). It cuts the folded triangles at strongly bent joints 2-8 fold (measured
+// at standard: 0.38-0.84 % -> 0.06-0.20 % of triangles); more averaging pulls skin into the body.
 constexpr double kSkinSmoothingM = 0.048;
 // Vertices per (area / h^2) that surface nets produce on this body (measured: about 1.25).
 constexpr double kVerticesPerCellArea = 1.25;
@@ -497,6 +498,8 @@ RawMesh surface_nets(const BodyModel& model, double h, int threads) {
   return raw;
 }
 
+// Zone of a skin point from its nearest part and the part's frame; applied once, at the rest pose, so
+// every posture carries the same zone per vertex.
 std::uint16_t zone_of(const BodyModel& m, Vec3 p) {
   const Part& part = m.nearest_part(p);
   auto unit_local = [](Vec3 p, Vec3 centre, const Mat3& r, Vec3 semi) {

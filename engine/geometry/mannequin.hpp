@@ -50,6 +50,8 @@ struct MannequinOptions {
 
 class Mannequin {
  public:
+  // The rest mesh and skin weights are cached in-process per (height_m, build, target_vertices):
+  // the postures of one body cost one meshing and a skinning pass each.
   static Result<Mannequin> build(const MannequinOptions& options);
 
   const Mesh& mesh() const& { return mesh_; }
