@@ -89,3 +89,8 @@ target_link_libraries(render_tests PRIVATE uvdose_engine uvdose_cli assimp::assi
 target_compile_definitions(render_tests PRIVATE UVDOSE_ARTEFACT_DIR="${CMAKE_BINARY_DIR}/artefacts")
 gtest_discover_tests(render_tests DISCOVERY_TIMEOUT 60)
 add_test(NAME cli.expose_render COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/expose_render_cli_test.sh $<TARGET_FILE:uvdose>)
+# One topology for all mannequin postures (branch topology): the skinning unit tests, and
+# `uvdose expose` over every shipped profile.
+target_sources(geometry_tests PRIVATE engine/geometry/skinning_test.cpp)
+add_test(NAME cli.expose_profiles COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/expose_profiles_test.sh $<TARGET_FILE:uvdose>
+         ${PROJECT_SOURCE_DIR})
