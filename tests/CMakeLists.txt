@@ -23,6 +23,7 @@ add_executable(daemon_tests
   daemon/alerts_delivery_test.cpp
   daemon/process_test.cpp
   daemon/http_api_test.cpp
+  daemon/minute_loop_test.cpp
 )
 target_link_libraries(daemon_tests PRIVATE uvdose_daemon GTest::gtest_main)
 gtest_discover_tests(daemon_tests DISCOVERY_TIMEOUT 60)
@@ -94,3 +95,6 @@ add_test(NAME cli.expose_render COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/expose_r
 target_sources(geometry_tests PRIVATE engine/geometry/skinning_test.cpp)
 add_test(NAME cli.expose_profiles COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/expose_profiles_test.sh $<TARGET_FILE:uvdose>
          ${PROJECT_SOURCE_DIR})
+add_test(NAME daemon.process_signals_and_faults COMMAND /usr/bin/python3
+         ${CMAKE_CURRENT_SOURCE_DIR}/daemon/daemon_process_test.py $<TARGET_FILE:uvdosed> $<TARGET_FILE:uvdose>)
+set_tests_properties(daemon.process_signals_and_faults PROPERTIES TIMEOUT 600)

@@ -8,6 +8,7 @@
 #include <nlohmann/json.hpp>
 #include <spdlog/spdlog.h>
 
+#include <algorithm>
 #include <cmath>
 
 #include "engine/common/units.hpp"
@@ -143,7 +144,7 @@ Status MinuteLoop::initialize() {
   }
   replay_stored_minutes();
   if (last) backfill_missing(next_minute_);
-  spdlog::info("minute loop ready: {} instrument(s), {} profile(s), first minute {}", pollers_.size(), profiles_.size(),
+  spdlog::info("minute loop ready: {} instrument(s), {} profile(s), first minute {}", config_.instruments.size(), profiles_.size(),
                format_iso8601(next_minute_));
   return Ok{};
 }
@@ -262,9 +263,11 @@ void MinuteLoop::wait_for_samples(std::chrono::steady_clock::duration limit) {
 }
 
 void MinuteLoop::process_next_minute() {
-  apply_pending_reload();
   process_minute(next_minute_);
   next_minute_ += kMinute;
+  // Between minutes: the minute just stored used the old instruments' samples; the new
+  // configuration starts with the next one.
+  apply_pending_reload();
 }
 
 void MinuteLoop::process_minute(UtcMillis minute) {
@@ -313,16 +316,40 @@ void MinuteLoop::process_minute(UtcMillis minute) {
   row.direct_normal_wm2 = role[2].mean();
   row.reflected_wm2 = role[3].mean();
 
+  const sky::Components c = complete_row(row, samples > 0);
+  row.flags |= (fault ? kLoopFlagInstrumentFault : 0u) | (temperature_out ? kLoopFlagTemperatureOutOfBand : 0u) |
+               (samples > 0 && samples < slots ? kLoopFlagPartialSamples : 0u);
+  if (row.status == "missing") ++minutes_missing_;
+
+  fill_gap_before(row, commit_row);
+  add_to_profiles(row, c, commit_row);
+  commit(std::move(commit_row));
+  if (row.minute_utc_s % 3600 == 0 && database_error_.empty()) {
+    try {  // hourly: old raw samples and delivered notifications go
+      store_.apply_retention(config_.storage.retention, row.minute_utc_s);
+    } catch (const store::SqliteError& e) {
+      spdlog::warn("retention: {}", e.what());
+    }
+  }
+  ++minutes_processed_;
+  const double loop_s = duration<double>(steady_clock::now() - t0).count();
+  publish_snapshot(row, loop_s);
+  evaluate_alerts(row);
+  // The loop is alive even while the database refuses writes: keep the watchdog fed, or systemd
+  // would restart us and lose the minutes held in memory.
+  if (on_iteration) on_iteration(*snapshots_.load());
+}
+
+sky::Components MinuteLoop::complete_row(store::MinuteRow& row, bool has_samples) const {
   const auto sun = solar::sun_direction(
-      to_unix_seconds(minute + seconds(30)),
+      to_unix_seconds(from_unix_s(row.minute_utc_s) + seconds(30)),
       solar::Observer{config_.station.latitude_deg, config_.station.longitude_deg, config_.station.elevation_m,
                       config_.station.pressure_hpa, config_.station.temperature_c});
   row.zenith_deg = sun.zenith_deg;
   row.azimuth_deg = sun.azimuth_deg;
   row.elevation_deg = sun.elevation_deg;
-
   sky::Components c;
-  if (samples == 0) {
+  if (!has_samples) {
     c.flags = sky::kFlagMissing;
   } else {
     sky::Measurements meas{row.global_wm2, row.diffuse_wm2, row.direct_normal_wm2, row.reflected_wm2};
@@ -338,20 +365,61 @@ void MinuteLoop::process_minute(UtcMillis minute) {
   row.e_d_wm2 = c.diffuse_wm2;
   row.e_r_wm2 = c.reflected_wm2;
   row.e_g_wm2 = c.global_wm2;
-  row.flags = c.flags | (fault ? kLoopFlagInstrumentFault : 0u) | (temperature_out ? kLoopFlagTemperatureOutOfBand : 0u) |
-              (samples > 0 && samples < slots ? kLoopFlagPartialSamples : 0u);
-  if (row.status != "missing") row.uvi = units::wm2_to_uvi(c.global_wm2);
-  if (row.status == "missing") ++minutes_missing_;
+  row.flags = c.flags;
+  row.uvi = row.status == "missing" ? std::nullopt : std::optional<double>(units::wm2_to_uvi(c.global_wm2));
+  return c;
+}
 
-  add_to_profiles(row, c, commit_row);
-  commit(std::move(commit_row));
-  ++minutes_processed_;
-  const double loop_s = duration<double>(steady_clock::now() - t0).count();
-  publish_snapshot(row, loop_s);
-  evaluate_alerts(row);
-  // The loop is alive even while the database refuses writes: keep the watchdog fed, or systemd
-  // would restart us and lose the minutes held in memory.
-  if (on_iteration) on_iteration(*snapshots_.load());
+// A short run of missing minutes closed by this measured one is filled by linear interpolation
+// of the measured means between its two neighbours; each filled minute's components and dose
+// then go through the same code as a measured minute, in time order, before this minute.
+void MinuteLoop::fill_gap_before(const store::MinuteRow& current, store::MinuteCommit& commit) {
+  const int max_gap = config_.loop.max_interpolation_gap_min;
+  if (max_gap <= 0 || current.status != "measured") return;
+  std::map<std::int64_t, store::MinuteRow> recent;
+  try {
+    for (auto& r : store_.minutes(current.minute_utc_s - (max_gap + 1) * 60, current.minute_utc_s))
+      recent[r.minute_utc_s] = std::move(r);
+  } catch (const store::SqliteError&) {
+  }
+  for (const auto& p : pending_) {
+    if (p.minute.minute_utc_s >= current.minute_utc_s - (max_gap + 1) * 60) recent[p.minute.minute_utc_s] = p.minute;
+  }
+  std::vector<std::int64_t> gap;
+  std::int64_t t = current.minute_utc_s - 60;
+  for (; recent.count(t) && recent[t].status == "missing"; t -= 60) gap.push_back(t);
+  if (gap.empty() || gap.size() > static_cast<std::size_t>(max_gap) || !recent.count(t)) return;
+  const store::MinuteRow anchor = recent[t];
+  std::reverse(gap.begin(), gap.end());
+  auto lerp = [](const std::optional<double>& a, const std::optional<double>& b, double f) -> std::optional<double> {
+    if (!a || !b) return std::nullopt;
+    return *a + (*b - *a) * f;
+  };
+  for (std::int64_t g : gap) {
+    store::MinuteRow r;
+    r.minute_utc_s = g;
+    const double f = static_cast<double>(g - anchor.minute_utc_s) / static_cast<double>(current.minute_utc_s - anchor.minute_utc_s);
+    r.global_wm2 = lerp(anchor.global_wm2, current.global_wm2, f);
+    r.diffuse_wm2 = lerp(anchor.diffuse_wm2, current.diffuse_wm2, f);
+    r.direct_normal_wm2 = lerp(anchor.direct_normal_wm2, current.direct_normal_wm2, f);
+    r.reflected_wm2 = lerp(anchor.reflected_wm2, current.reflected_wm2, f);
+    const bool any = r.global_wm2 || r.diffuse_wm2 || r.direct_normal_wm2 || r.reflected_wm2;
+    const sky::Components c = complete_row(r, any);
+    if (r.status == "missing") continue;
+    r.status = "interpolated";
+    r.flags |= kLoopFlagInterpolated;
+    add_to_profiles(r, c, commit);
+    bool still_pending = false;
+    for (auto& p : pending_) {
+      if (p.minute.minute_utc_s == g) {
+        p.minute = r;  // not yet in the database: store it interpolated in the first place
+        still_pending = true;
+      }
+    }
+    if (!still_pending) commit.replaced.push_back(r);
+    if (minutes_missing_ > 0) --minutes_missing_;
+  }
+  if (!gap.empty()) spdlog::info("interpolated {} missing minute(s) before {}", gap.size(), format_iso8601(from_unix_s(current.minute_utc_s)));
 }
 
 void MinuteLoop::add_to_profiles(const store::MinuteRow& row, const sky::Components& c, store::MinuteCommit& commit) {

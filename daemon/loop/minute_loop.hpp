@@ -74,6 +74,8 @@ class MinuteLoop {
   Status build_profiles(std::map<std::string, std::unique_ptr<dose::DoseAccumulator>> keep);
   void apply_pending_reload();
   void process_minute(UtcMillis minute);
+  sky::Components complete_row(store::MinuteRow& row, bool has_samples) const;
+  void fill_gap_before(const store::MinuteRow& current, store::MinuteCommit& commit);
   void add_to_profiles(const store::MinuteRow& row, const sky::Components& c, store::MinuteCommit& commit);
   bool commit(store::MinuteCommit commit);
   void publish_snapshot(const store::MinuteRow& row, double loop_s);

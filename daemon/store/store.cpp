@@ -145,6 +145,15 @@ void Store::commit_minute(const MinuteCommit& c) {
       .bind(13, m.sample_count).run();
   db_.prepare("INSERT INTO sun (minute_utc, zenith_deg, azimuth_deg, elevation_deg) VALUES (?,?,?,?)")
       .bind(1, m.minute_utc_s).bind(2, m.zenith_deg).bind(3, m.azimuth_deg).bind(4, m.elevation_deg).run();
+  for (const auto& r : c.replaced) {
+    // Only a minute stored as missing may change, and only once: the status guards it.
+    db_.prepare(
+           "UPDATE minute SET status = ?, global_wm2 = ?, diffuse_wm2 = ?, direct_normal_wm2 = ?, reflected_wm2 = ?, "
+           "uvi = ?, e_b_wm2 = ?, e_d_wm2 = ?, e_r_wm2 = ?, e_g_wm2 = ?, flags = ? WHERE minute_utc = ? AND status = 'missing'")
+        .bind(1, r.status).bind(2, r.global_wm2).bind(3, r.diffuse_wm2).bind(4, r.direct_normal_wm2)
+        .bind(5, r.reflected_wm2).bind(6, r.uvi).bind(7, r.e_b_wm2).bind(8, r.e_d_wm2).bind(9, r.e_r_wm2)
+        .bind(10, r.e_g_wm2).bind(11, static_cast<std::int64_t>(r.flags)).bind(12, r.minute_utc_s).run();
+  }
   if (!c.raw.empty()) {
     auto s = db_.prepare(
         "INSERT OR REPLACE INTO raw_sample (time_ms, instrument, channel, role, unit, value, status, detail, "

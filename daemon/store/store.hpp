@@ -45,6 +45,7 @@ struct StateRow {
 // Everything one minute writes, in one transaction.
 struct MinuteCommit {
   MinuteRow minute;
+  std::vector<MinuteRow> replaced;  // earlier "missing" minutes now interpolated
   std::vector<RawSampleRow> raw;
   std::vector<DoseRow> doses;
   std::vector<StateRow> states;

@@ -180,8 +180,10 @@ TEST_P(DriverAgainstSimulator, GarbageIsAFramingError) {
   expect_ok(rig.poll(), "first poll after");
 }
 
-TEST_P(DriverAgainstSimulator, ExceptionResponseNamesTheException) {
-  if (GetParam() == Proto::line) GTEST_SKIP() << "a line dialect has no exception responses";
+// Exception responses exist only in Modbus; the line dialect has none.
+class ModbusDriverAgainstSimulator : public DriverAgainstSimulator {};
+
+TEST_P(ModbusDriverAgainstSimulator, ExceptionResponseNamesTheException) {
   Rig rig(GetParam());
   rig.set(Fault::exception);
   const Reading r = rig.poll();
@@ -258,6 +260,8 @@ TEST_P(DriverAgainstSimulator, RandomFaultMixNeverCrashesOrHangsAndEndsHealthy) 
 }
 
 INSTANTIATE_TEST_SUITE_P(Protocols, DriverAgainstSimulator, ::testing::Values(Proto::tcp, Proto::rtu, Proto::line),
+                         [](const auto& info) { return proto_name(info.param); });
+INSTANTIATE_TEST_SUITE_P(Protocols, ModbusDriverAgainstSimulator, ::testing::Values(Proto::tcp, Proto::rtu),
                          [](const auto& info) { return proto_name(info.param); });
 
 TEST(ModbusTcpDriver, ReconnectBacksOffDoublingToTheMaximumAndRecoversWhenTheServerReturns) {

@@ -1,0 +1,197 @@
+// The minute loop in process, on a stepped clock, with the simulated instrument over loopback
+// Modbus TCP and a real SQLite file: a database that refuses writes (read-only, then full) keeps
+// the loop going with minutes held in memory, and they are written once it accepts writes again;
+// short gaps are interpolated and flagged; a reload keeps the doses.
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <filesystem>
+#include <fstream>
+
+#include "daemon/config/daemon_config.hpp"
+#include "daemon/loop/minute_loop.hpp"
+#include "engine/exposure/mannequin_provider.hpp"
+
+namespace uvdose::daemon {
+namespace {
+
+namespace fs = std::filesystem;
+using namespace std::chrono;
+
+constexpr const char* kProfile = R"(name = "Walker"
+timezone = "Europe/Zurich"
+skin_type = 2
+[[period]]
+name = "out"
+start = "06:00"
+end = "20:00"
+postures = [ { posture = "standing", weight = 1.0 } ]
+orientation = { mode = "random", bearings = 4 }
+)";
+
+std::string config_text(const std::string& faults, int max_gap_min) {
+  return std::string(R"([station]
+name = "Loop test"
+latitude_deg = 46.8123
+longitude_deg = 6.9422
+elevation_m = 491
+timezone = "Europe/Zurich"
+[[instrument]]
+name = "sim"
+driver = "simulated"
+poll_interval_s = 60
+timeout_ms = 300
+reconnect_min_ms = 100
+reconnect_max_ms = 200
+[instrument.simulation]
+seed = 3
+update_interval_s = 60
+)") + (faults.empty() ? "" : "faults = \"" + faults + "\"\n") +
+         "[loop]\nmax_interpolation_gap_min = " + std::to_string(max_gap_min) + R"(
+[engine]
+resolution = "coarse"
+directions = 32
+[[profile]]
+name = "walker"
+file = "walker.toml"
+[storage]
+database = "uvdose.db"
+)";
+}
+
+class MinuteLoopTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fs::temp_directory_path() /
+           ("uvdose_loop_" + std::to_string(::getpid()) + "_" + ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    fs::remove_all(dir_);
+    fs::create_directories(dir_);
+    std::ofstream(dir_ / "walker.toml") << kProfile;
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+
+  void start(const std::string& faults = "", int max_gap_min = 0) {
+    const std::string file = (dir_ / "uvdosed.toml").string();
+    std::ofstream(file) << config_text(faults, max_gap_min);
+    auto cfg = config::load_daemon_config(file);
+    ASSERT_TRUE(cfg) << cfg.message();
+    config_ = *cfg;
+    auto store = store::Store::open(config_.storage.database);
+    ASSERT_TRUE(store) << store.message();
+    store_ = std::make_unique<store::Store>(std::move(*store));
+    exposure::MannequinBodySettings body;
+    body.resolution = "coarse";
+    body.visibility.directions = 32;
+    body.visibility.threads = 1;
+    body.visibility.cache_dir = (dir_ / "cache").string();
+    auto provider = exposure::mannequin_body_provider(body);
+    ASSERT_TRUE(provider) << provider.message();
+    loop_ = std::make_unique<MinuteLoop>(config_, clock_, *store_, *provider, snapshots_, nullptr);
+    ASSERT_TRUE(loop_->initialize());
+    ASSERT_TRUE(loop_->start_polling());
+  }
+  // One minute: the clock passes the middle of the minute (the poll), then its end.
+  void minute() {
+    clock_.advance(seconds(31));
+    loop_->wait_for_samples(seconds(10));
+    clock_.advance(seconds(31));
+    loop_->process_next_minute();
+    clock_.set(floor<minutes>(clock_.now()));
+  }
+  std::int64_t count(const std::string& sql) {
+    auto s = store_->connection().prepare(sql);
+    s.step();
+    return s.int64(0);
+  }
+
+  fs::path dir_;
+  config::DaemonConfig config_;
+  drivers::ManualClock clock_{UtcMillis(seconds(1718964000))};  // 2024-06-21T10:00:00Z, midday
+  std::unique_ptr<store::Store> store_;
+  SnapshotBox snapshots_;
+  std::unique_ptr<MinuteLoop> loop_;
+};
+
+TEST_F(MinuteLoopTest, ReadOnlyThenFullDatabaseKeepsMinutesInMemoryAndWritesThemLater) {
+  start();
+  for (int i = 0; i < 3; ++i) minute();
+  EXPECT_EQ(count("SELECT count(*) FROM minute"), 3);
+  const double dose_3 = snapshots_.load()->profiles.at(0).zones.at(0).total_jm2;
+
+  store_->connection().exec("PRAGMA query_only = 1");  // refuses writes, as a read-only file does
+  for (int i = 0; i < 3; ++i) minute();
+  auto snap = snapshots_.load();
+  EXPECT_FALSE(snap->database_error.empty());
+  EXPECT_EQ(snap->pending_commits, 3u);
+  EXPECT_GT(snap->profiles.at(0).zones.at(0).total_jm2, dose_3);  // doses go on in memory
+  store_->connection().exec("PRAGMA query_only = 0");
+  minute();  // writable again: the held minutes go first, then this one
+  EXPECT_TRUE(snapshots_.load()->database_error.empty()) << snapshots_.load()->database_error;
+  EXPECT_EQ(snapshots_.load()->pending_commits, 0u);
+  EXPECT_EQ(count("SELECT count(*) FROM minute"), 7);
+
+  // Full: no page may be added beyond what the file has now.
+  const auto pages = count("PRAGMA page_count");
+  store_->connection().exec("PRAGMA max_page_count = " + std::to_string(pages));
+  for (int i = 0; i < 20 && snapshots_.load()->database_error.empty(); ++i) minute();
+  EXPECT_FALSE(snapshots_.load()->database_error.empty());
+  EXPECT_NE(snapshots_.load()->database_error.find("full"), std::string::npos) << snapshots_.load()->database_error;
+  store_->connection().exec("PRAGMA max_page_count = 1073741823");
+  minute();
+  snap = snapshots_.load();
+  EXPECT_TRUE(snap->database_error.empty()) << snap->database_error;
+  EXPECT_EQ(snap->pending_commits, 0u);
+  const auto processed = static_cast<std::int64_t>(snap->minutes_processed);
+  EXPECT_EQ(count("SELECT count(*) FROM minute"), processed);
+  EXPECT_EQ(count("SELECT count(DISTINCT minute_utc) FROM minute"), processed);
+  EXPECT_EQ(count("SELECT max(minute_utc) - min(minute_utc) FROM minute"), (processed - 1) * 60);
+  // The stored daily dose is the in-memory one.
+  auto s = store_->connection().prepare("SELECT total_jm2 FROM daily_dose WHERE zone = ?");
+  s.bind(1, snap->profiles.at(0).zones.at(0).zone);
+  ASSERT_TRUE(s.step());
+  EXPECT_DOUBLE_EQ(s.real(0), snap->profiles.at(0).zones.at(0).total_jm2);
+}
+
+TEST_F(MinuteLoopTest, DeadInstrumentMinutesAreMissingAndShortGapsInterpolated) {
+  start("", 5);
+  minute();
+  minute();
+  // The instrument stops answering for three minutes, then comes back.
+  loop_.reset();
+  store_.reset();
+  std::ofstream(dir_ / "uvdosed.toml") << config_text("no_response:1.0", 5);
+  auto cfg = config::load_daemon_config((dir_ / "uvdosed.toml").string());
+  ASSERT_TRUE(cfg) << cfg.message();
+  config_ = *cfg;
+  auto store = store::Store::open(config_.storage.database);
+  store_ = std::make_unique<store::Store>(std::move(*store));
+  exposure::MannequinBodySettings body;
+  body.resolution = "coarse";
+  body.visibility.directions = 32;
+  body.visibility.threads = 1;
+  body.visibility.cache_dir = (dir_ / "cache").string();
+  auto provider = exposure::mannequin_body_provider(body);
+  loop_ = std::make_unique<MinuteLoop>(config_, clock_, *store_, *provider, snapshots_, nullptr);
+  ASSERT_TRUE(loop_->initialize());
+  ASSERT_TRUE(loop_->start_polling());
+  for (int i = 0; i < 3; ++i) minute();
+  EXPECT_EQ(count("SELECT count(*) FROM minute WHERE status = 'missing'"), 3);
+  EXPECT_GT(count("SELECT count(*) FROM minute WHERE status = 'missing' AND (flags & 64) != 0"), 0);
+  const double dose_before = snapshots_.load()->profiles.at(0).zones.at(0).total_jm2;
+
+  auto next = config::parse_daemon_config(toml::parse(config_text("", 5)), (dir_ / "uvdosed.toml").string());
+  ASSERT_TRUE(next) << next.message();
+  loop_->request_reload(*next);  // the instrument is healthy again; doses must survive the reload
+  minute();                      // still the old, dead instrument: applied after this minute
+  EXPECT_EQ(count("SELECT count(*) FROM minute WHERE status = 'missing'"), 4);
+  minute();                      // the healthy one: the gap of four closes
+  auto snap = snapshots_.load();
+  EXPECT_EQ(count("SELECT count(*) FROM minute WHERE status = 'missing'"), 0);
+  EXPECT_EQ(count("SELECT count(*) FROM minute WHERE status = 'interpolated' AND (flags & 1048576) != 0"), 4);
+  EXPECT_EQ(count("SELECT count(*) FROM minute WHERE status = 'measured'"), 3);
+  // Four interpolated minutes and one measured added to the dose kept across the reload.
+  EXPECT_GT(snap->profiles.at(0).zones.at(0).total_jm2, dose_before);
+}
+
+}  // namespace
+}  // namespace uvdose::daemon
