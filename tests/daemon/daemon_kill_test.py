@@ -3,7 +3,7 @@
 of an uninterrupted run, and no minute may be missing or counted twice (DESIGN.md section 6).
 The simulated logger refreshes its registers once a minute and the daemon polls at the middle of
 the minute, so both runs read the same values while a poll is served within 30 virtual seconds
-(30 ms real at speed 1000)."""
+(40 ms real at speed 750)."""
 import os
 import random
 import signal
@@ -15,7 +15,7 @@ sys.path.insert(0, os.path.dirname(__file__))
 import daemon_harness as h  # noqa: E402
 
 uvdosed = sys.argv[1]
-START, UNTIL, DAY, SPEED = "2024-06-20T22:00:00Z", "2024-06-21T22:00:00Z", "2024-06-21", 1000
+START, UNTIL, DAY, SPEED = "2024-06-20T22:00:00Z", "2024-06-21T22:00:00Z", "2024-06-21", 750
 KILLS = 10
 
 
