@@ -71,6 +71,8 @@ class MinuteLoopTest : public ::testing::Test {
   void TearDown() override { fs::remove_all(dir_); }
 
   void start(const std::string& faults = "", int max_gap_min = 0) {
+    loop_.reset();  // a restart: the previous loop and its database connection go first
+    store_.reset();
     const std::string file = (dir_ / "uvdosed.toml").string();
     std::ofstream(file) << config_text(faults, max_gap_min);
     auto cfg = config::load_daemon_config(file);
@@ -157,23 +159,7 @@ TEST_F(MinuteLoopTest, DeadInstrumentMinutesAreMissingAndShortGapsInterpolated) 
   minute();
   minute();
   // The instrument stops answering for three minutes, then comes back.
-  loop_.reset();
-  store_.reset();
-  std::ofstream(dir_ / "uvdosed.toml") << config_text("no_response:1.0", 5);
-  auto cfg = config::load_daemon_config((dir_ / "uvdosed.toml").string());
-  ASSERT_TRUE(cfg) << cfg.message();
-  config_ = *cfg;
-  auto store = store::Store::open(config_.storage.database);
-  store_ = std::make_unique<store::Store>(std::move(*store));
-  exposure::MannequinBodySettings body;
-  body.resolution = "coarse";
-  body.visibility.directions = 32;
-  body.visibility.threads = 1;
-  body.visibility.cache_dir = (dir_ / "cache").string();
-  auto provider = exposure::mannequin_body_provider(body);
-  loop_ = std::make_unique<MinuteLoop>(config_, clock_, *store_, *provider, snapshots_, nullptr);
-  ASSERT_TRUE(loop_->initialize());
-  ASSERT_TRUE(loop_->start_polling());
+  start("no_response:1.0", 5);
   for (int i = 0; i < 3; ++i) minute();
   EXPECT_EQ(count("SELECT count(*) FROM minute WHERE status = 'missing'"), 3);
   EXPECT_GT(count("SELECT count(*) FROM minute WHERE status = 'missing' AND (flags & 64) != 0"), 0);
