@@ -13,3 +13,14 @@ target_link_libraries(bench_drivers PRIVATE uvdose_drivers benchmark::benchmark)
 # Renders (issue 3, item 9): one 400x800 view of the 20k-vertex mannequin, PNG, render_dose_png.
 add_executable(bench_render bench_render.cpp)
 target_link_libraries(bench_render PRIVATE uvdose_engine)
+
+# Exposure minute and year, daemon loop (issues 3 and 5): docs/performance.md "Exposure minute and
+# year" and "Daemon".
+add_executable(bench_exposure bench_exposure.cpp)
+target_link_libraries(bench_exposure PRIVATE uvdose_engine uvdose_drivers benchmark::benchmark)
+add_executable(bench_expose_year bench_expose_year.cpp)
+target_link_libraries(bench_expose_year PRIVATE uvdose_drivers fmt::fmt)
+target_compile_definitions(bench_expose_year PRIVATE UVDOSE_CLI_PATH="$<TARGET_FILE:uvdose>")
+add_dependencies(bench_expose_year uvdose uvdosed)
+add_executable(bench_daemon_loop bench_daemon_loop.cpp)
+target_link_libraries(bench_daemon_loop PRIVATE uvdose_daemon)

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstring>
 #include <sstream>
+#include <type_traits>
 
 #include "engine/common/units.hpp"
 
@@ -206,6 +207,20 @@ class Writer {
     const auto* b = static_cast<const std::byte*>(p);
     out.insert(out.end(), b, b + n);
   }
+  // Whole arrays at once: the daemon serialises every profile's state each minute (1.2 MB at
+  // 20k vertices), and byte-by-byte appends cost milliseconds there. Same bytes either way.
+  template <class T>
+  void array_le(const std::vector<T>& values) {
+    static_assert(std::is_arithmetic_v<T>);
+    if constexpr (std::endian::native == std::endian::little) {
+      raw(values.data(), values.size() * sizeof(T));
+    } else {
+      for (T v : values) {
+        if constexpr (std::is_floating_point_v<T>) f64(v);
+        else le(v, sizeof(T));
+      }
+    }
+  }
   std::vector<std::byte> out;
 
  private:
@@ -254,6 +269,9 @@ class Reader {
 
 std::vector<std::byte> DoseAccumulator::serialize() const {
   Writer w;
+  std::size_t names_bytes = 0;
+  for (const auto& name : layout_.zone_names) names_bytes += 4 + name.size();
+  w.out.reserve(sizeof kMagic + 8 + names_bytes + 8 + vertex_count() * (2 + 8 + kComponentCount * 16) + 24 + 8);
   w.raw(kMagic, sizeof kMagic);
   w.u32(kFormatVersion);
   w.u32(static_cast<std::uint32_t>(layout_.zone_names.size()));
@@ -262,14 +280,14 @@ std::vector<std::byte> DoseAccumulator::serialize() const {
     w.raw(name.data(), name.size());
   }
   w.u64(vertex_count());
-  for (std::uint16_t z : layout_.vertex_zone) w.u16(z);
-  for (double a : layout_.vertex_area_m2) w.f64(a);
+  w.array_le(layout_.vertex_zone);
+  w.array_le(layout_.vertex_area_m2);
   w.f64(exposure_s_.sum);
   w.f64(exposure_s_.compensation);
   w.u64(additions_);
   for (int c = 0; c < kComponentCount; ++c) {
-    for (double s : sum_jm2_[c]) w.f64(s);
-    for (double s : compensation_jm2_[c]) w.f64(s);
+    w.array_le(sum_jm2_[c]);
+    w.array_le(compensation_jm2_[c]);
   }
   w.u64(fnv1a(w.out));
   return std::move(w.out);

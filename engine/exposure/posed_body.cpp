@@ -127,7 +127,7 @@ class EmbreePosedBody final : public PosedBody {
       const double z = sun.zenith_deg * kRad, a = sun.azimuth_deg * kRad;
       const Vec3 s_world{std::sin(z) * std::sin(a), std::sin(z) * std::cos(a), std::cos(z)};
       const Vec3 s = transpose(geometry::body_to_world(bearing_deg)) * s_world;
-      std::vector<float> visible;
+      thread_local std::vector<float> visible;  // reused across calls: no allocation per bearing
       visibility::direct_visibility(st->scene->get(), body, s, offset_m, options.threads, mask, !all, visible);
       for (std::size_t i = 0; i < n; ++i)
         if (active(i)) out.direct_wm2[i] = c.direct_normal_wm2 * std::max(0.0, dot(Vec3(body.normals[i]), s)) * visible[i];

@@ -253,18 +253,33 @@ MinuteOutcome ProfileExposure::add_minute(const MinuteInput& minute, std::span<d
   const std::vector<std::uint8_t>* mask =
       options_.shortcuts && prepared.any_fully_covered ? &prepared.work_mask : nullptr;
 
+  // Isotropic sky and flat ground: E_d F_sky and E_r F_gnd are the same at every bearing, so only
+  // the first bearing of a posture evaluates them (with the whole posture weight: the bearing
+  // weights sum to 1) and the other bearings cast direct rays only.
+  const bool sky_once_per_posture = options_.shortcuts && !prepared.world_fixed_occluders && bearings_used.size() > 1;
+  sky::Components direct_only = components;
+  direct_only.diffuse_wm2 = 0;
+  direct_only.reflected_wm2 = 0;
+
   std::fill(combined_.direct_wm2.begin(), combined_.direct_wm2.end(), 0.0);
   std::fill(combined_.diffuse_wm2.begin(), combined_.diffuse_wm2.end(), 0.0);
   std::fill(combined_.reflected_wm2.begin(), combined_.reflected_wm2.end(), 0.0);
   for (const auto& [body, posture_weight] : prepared.bodies) {
-    for (const auto& [bearing_deg, bearing_weight] : bearings_used) {
-      body->irradiance(minute.sun, bearing_deg, components, mask, evaluated_);
+    for (std::size_t b = 0; b < bearings_used.size(); ++b) {
+      const auto [bearing_deg, bearing_weight] = bearings_used[b];
+      const bool with_sky = !sky_once_per_posture || b == 0;
+      body->irradiance(minute.sun, bearing_deg, with_sky ? components : direct_only, mask, evaluated_);
       ++outcome.irradiance_calls;
       const double w = posture_weight * bearing_weight;
+      if (!with_sky) {
+        for (std::size_t v = 0; v < n; ++v) combined_.direct_wm2[v] += w * evaluated_.direct_wm2[v];
+        continue;
+      }
+      const double w_sky = sky_once_per_posture ? posture_weight : w;
       for (std::size_t v = 0; v < n; ++v) {
         combined_.direct_wm2[v] += w * evaluated_.direct_wm2[v];
-        combined_.diffuse_wm2[v] += w * evaluated_.diffuse_wm2[v];
-        combined_.reflected_wm2[v] += w * evaluated_.reflected_wm2[v];
+        combined_.diffuse_wm2[v] += w_sky * evaluated_.diffuse_wm2[v];
+        combined_.reflected_wm2[v] += w_sky * evaluated_.reflected_wm2[v];
       }
     }
   }

@@ -1,4 +1,4 @@
-// Ray casting for view factors and direct visibility with batched Embree queries (rtcOccluded1M).
+// Ray casting for view factors (batched rtcOccluded1M streams) and direct visibility (rtcOccluded1).
 #include "engine/visibility/view_factors.hpp"
 
 #include <algorithm>
@@ -183,27 +183,24 @@ std::size_t direct_visibility(RTCScene scene, const geometry::Mesh& mesh, Vec3 t
   visible.assign(n, 0.0f);
   std::atomic<std::size_t> cast{0};
   parallel_for(n, threads, 2048, [&](std::size_t begin, std::size_t end) {
-    // All rays share one direction: coherent streams let Embree trace them as packets.
-    StreamTracer tracer(scene, RTC_INTERSECT_CONTEXT_FLAG_COHERENT);
-    std::vector<std::uint32_t> vertex(kStream);
-    std::size_t m = 0, local_cast = 0;
-    auto flush = [&] {
-      tracer.trace(m);
-      for (std::size_t j = 0; j < m; ++j) visible[vertex[j]] = tracer.blocked(j) ? 0.0f : 1.0f;
-      local_cast += m;
-      m = 0;
-    };
+    // One rtcOccluded1 per ray: on these rays (one direction, about 10k per call) it is about 30 %
+    // faster than coherent rtcOccluded1M streams or rtcOccluded8/16 packets on the same machine, with
+    // identical results (bench/bench_exposure, docs/performance.md "Exposure minute and year").
+    RTCIntersectContext context;
+    rtcInitIntersectContext(&context);
+    RTCRay ray;
+    std::size_t local_cast = 0;
     for (std::size_t v = begin; v < end; ++v) {
       if (mask && !(*mask)[v]) continue;
       const Vec3 nrm(mesh.normals[v]);
       if (cull_facing_away && dot(nrm, to_sun) <= 0) continue;
       const Vec3 o = origin_of(mesh, v, offset_m);
       if (o.z <= 0 || to_sun.z <= 0) continue;  // the ground plane hides the sun
-      set_ray(tracer.rays[m], o, to_sun, kInf);
-      vertex[m] = std::uint32_t(v);
-      if (++m == kStream) flush();
+      set_ray(ray, o, to_sun, kInf);
+      rtcOccluded1(scene, &context, &ray);
+      visible[v] = ray.tfar == -kInf ? 0.0f : 1.0f;
+      ++local_cast;
     }
-    if (m) flush();
     cast += local_cast;
   });
   return cast;

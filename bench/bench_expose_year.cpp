@@ -1,0 +1,144 @@
+// A year of minute records through `uvdose expose` (issue 3): generates a realistic 525,600-row CSV
+// once (the simulated station's UV model: clouds, sensor noise, negative night readings), runs the
+// uvdose binary on it and reports wall time, CPU time and peak RSS of the child (wait4 rusage).
+#include <fcntl.h>
+#include <spawn.h>
+#include <sys/resource.h>
+#include <sys/wait.h>
+
+#include <date/date.h>
+#include <fmt/format.h>
+
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <string>
+#include <vector>
+
+#include "drivers/sim/uv_model.hpp"
+#include "engine/common/time.hpp"
+
+extern char** environ;
+
+namespace {
+
+using namespace uvdose;
+using namespace std::chrono;
+
+// The year 2025 at Payerne (config/uvdosed.toml's site and simulation settings), one row per
+// minute; written to a temporary name and renamed, so an interrupted run never leaves half a file.
+void write_year_csv(const std::filesystem::path& path, date::sys_days first_day, int days) {
+  const drivers::sim::UvModel model(drivers::sim::UvModelConfig{});
+  const auto tmp = path.string() + ".tmp";
+  {
+    std::ofstream out(tmp);
+    out << "time,global,diffuse,direct_normal,reflected\n";
+    const sys_seconds t0 = first_day;
+    for (long m = 0; m < static_cast<long>(days) * 1440; ++m) {
+      const sys_seconds t = t0 + minutes{m};
+      // The mean of the minute: the model at its middle (a logger's one-minute average).
+      const auto s = model.sample(UtcMillis(t + seconds{30}));
+      out << date::format("%FT%TZ", t) << fmt::format(",{:.6g},{:.6g},{:.6g},{:.6g}\n", s.global_wm2, s.diffuse_wm2,
+                                                      s.direct_normal_wm2, s.reflected_wm2);
+    }
+  }
+  std::filesystem::rename(tmp, path);
+}
+
+struct ChildRun {
+  int exit_code = -1;
+  double wall_s = 0, user_s = 0, system_s = 0;
+  long max_rss_kib = 0;
+};
+
+ChildRun run_child(const std::vector<std::string>& argv_strings, const std::string& log_path) {
+  std::vector<char*> argv;
+  for (const auto& s : argv_strings) argv.push_back(const_cast<char*>(s.c_str()));
+  argv.push_back(nullptr);
+  posix_spawn_file_actions_t actions;
+  posix_spawn_file_actions_init(&actions);
+  posix_spawn_file_actions_addopen(&actions, 1, log_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+  posix_spawn_file_actions_adddup2(&actions, 1, 2);
+  ChildRun r;
+  pid_t pid = 0;
+  const auto t0 = steady_clock::now();
+  if (posix_spawn(&pid, argv[0], &actions, nullptr, argv.data(), environ) != 0) {
+    posix_spawn_file_actions_destroy(&actions);
+    return r;
+  }
+  posix_spawn_file_actions_destroy(&actions);
+  int status = 0;
+  rusage u{};
+  wait4(pid, &status, 0, &u);
+  r.wall_s = duration<double>(steady_clock::now() - t0).count();
+  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+  r.user_s = static_cast<double>(u.ru_utime.tv_sec) + static_cast<double>(u.ru_utime.tv_usec) * 1e-6;
+  r.system_s = static_cast<double>(u.ru_stime.tv_sec) + static_cast<double>(u.ru_stime.tv_usec) * 1e-6;
+  r.max_rss_kib = u.ru_maxrss;  // kilobytes on Linux
+  return r;
+}
+
+struct Run {
+  std::string profile, resolution;
+  int days;  // 365: the year file; 7: the July week
+};
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  // --uvdose PATH, --data DIR; Google Benchmark flags from scripts/run-bench are ignored.
+  std::string uvdose = UVDOSE_CLI_PATH;
+  std::filesystem::path data = "build/bench/bench-data";
+  for (int i = 1; i + 1 < argc; ++i) {
+    const std::string k = argv[i];
+    if (k == "--uvdose") uvdose = argv[++i];
+    else if (k == "--data") data = argv[++i];
+  }
+  const std::string cache_dir = "build/bench/vf-cache";
+  std::filesystem::create_directories(data);
+  const date::sys_days first = date::sys_days{date::year{2025} / 1 / 1};
+  const date::sys_days july = date::sys_days{date::year{2025} / 7 / 1};
+  const auto year_csv = data / "payerne_2025_minutes.csv";
+  const auto week_csv = data / "payerne_2025_07_week_minutes.csv";
+  if (!std::filesystem::exists(year_csv)) {
+    const auto t0 = steady_clock::now();
+    write_year_csv(year_csv, first, 365);
+    std::printf("generated %s (525,600 rows) in %.1f s\n", year_csv.c_str(), duration<double>(steady_clock::now() - t0).count());
+  }
+  if (!std::filesystem::exists(week_csv)) write_year_csv(week_csv, july, 7);
+
+  // The year with the office worker (fixed bearing, one posture at a time); a July week of it to
+  // show memory does not grow with the file; a July week of the heaviest profile (three postures x
+  // 16 bearings, 48 evaluations per outdoor minute), whose year would take far longer than a bench.
+  const std::vector<Run> runs = {
+      {"config/profiles/office_lunch_break.toml", "standard", 7},
+      {"config/profiles/office_lunch_break.toml", "standard", 365},
+      {"config/profiles/construction_worker.toml", "coarse", 7},
+  };
+  std::printf("\n| profile | resolution | rows | outdoor minutes | exit | wall (s) | user (s) | sys (s) | ms per outdoor minute (wall) | peak RSS (MiB) |\n");
+  std::printf("|---|---|---:|---:|---:|---:|---:|---:|---:|---:|\n");
+  for (const auto& run : runs) {
+    const auto out_dir = data / ("expose-" + std::filesystem::path(run.profile).stem().string() + "-" + run.resolution +
+                                 "-" + std::to_string(run.days) + "d");
+    const auto& csv = run.days == 365 ? year_csv : week_csv;
+    const std::string log = out_dir.string() + ".log";
+    const ChildRun r = run_child({uvdose, "expose", "--profile", run.profile, "--irradiance", csv.string(), "--station",
+                                  "config/uvdosed.toml", "--out", out_dir.string(), "--resolution", run.resolution,
+                                  "--threads", "2", "--cache-dir", cache_dir, "--no-progress", "--no-render"},
+                                 log);
+    // The summary line of `uvdose expose`: "Records: N  outdoors: M min ...".
+    long outdoors = 0;
+    std::ifstream in(log);
+    for (std::string line; std::getline(in, line);) {
+      const auto at = line.find("outdoors: ");
+      if (line.rfind("Records:", 0) == 0 && at != std::string::npos) outdoors = std::stol(line.substr(at + 10));
+    }
+    std::printf("| %s | %s | %d | %ld | %d | %.1f | %.1f | %.1f | %.2f | %.1f |\n",
+                std::filesystem::path(run.profile).stem().c_str(), run.resolution.c_str(), run.days * 1440, outdoors,
+                r.exit_code, r.wall_s, r.user_s, r.system_s, outdoors ? 1e3 * r.wall_s / static_cast<double>(outdoors) : 0.0,
+                static_cast<double>(r.max_rss_kib) / 1024.0);
+    std::fflush(stdout);
+  }
+  return 0;
+}
