@@ -2,6 +2,7 @@
 // midday summer sun, direct + diffuse + reflected) on the built-in mannequin, the DESIGN.md section 4
 // shortcuts, and the dose error of K bearings and N view-factor directions against run time.
 #include <benchmark/benchmark.h>
+#include <time.h>
 
 #include <algorithm>
 #include <chrono>
@@ -25,7 +26,6 @@ namespace {
 
 using namespace uvdose;
 using namespace std::chrono;
-using SteadyClock = std::chrono::steady_clock;
 
 // Payerne, as config/uvdosed.toml.
 const solar::Observer kPayerne{46.8123, 6.9422, 491, 955, 9};
@@ -130,6 +130,12 @@ std::vector<exposure::MinuteInput> sunny_day() {
   return out;
 }
 
+double thread_cpu_s() {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) + static_cast<double>(ts.tv_nsec) * 1e-9;
+}
+
 struct DayRun {
   std::vector<double> zone_total_jm2;  // the day's area-weighted mean dose per zone
   double ms_per_minute = 0;            // mean add_minute wall time, one thread
@@ -137,10 +143,11 @@ struct DayRun {
 
 DayRun run_day(exposure::ProfileExposure& pe, const std::vector<exposure::MinuteInput>& day) {
   auto acc = pe.new_accumulator();
-  const auto t0 = SteadyClock::now();
+  // CPU time of this thread (the bodies use one thread): a shared, loaded machine inflates wall time.
+  const double t0 = thread_cpu_s();
   for (const auto& m : day) pe.add_minute(m, acc);
   DayRun r;
-  r.ms_per_minute = duration<double, std::milli>(SteadyClock::now() - t0).count() / static_cast<double>(day.size());
+  r.ms_per_minute = 1e3 * (thread_cpu_s() - t0) / static_cast<double>(day.size());
   for (const auto& z : acc.all_zone_doses()) r.zone_total_jm2.push_back(z.mean.total_jm2() * kSampleStepMin);
   return r;
 }
@@ -180,7 +187,7 @@ void error_against_run_time(const std::string& resolution) {
   double ref_day_mean = 0;
   for (double v : ref.zone_total_jm2) ref_day_mean += v;
   ref_day_mean /= static_cast<double>(ref.zone_total_jm2.size());
-  std::printf("Reference K = 128 bearings: %.2f ms per minute update; zone day doses average %.0f J/m2.\n\n",
+  std::printf("Reference K = 128 bearings: %.2f CPU ms per minute update; zone day doses average %.0f J/m2.\n\n",
               ref.ms_per_minute, ref_day_mean);
   std::printf("| bearings K | ms per minute update (1 thread) | RMS over zones (J/m2/day) | RMS relative | max relative |\n");
   std::printf("|---:|---:|---:|---:|---:|\n");
@@ -193,15 +200,15 @@ void error_against_run_time(const std::string& resolution) {
   }
   // Directions: K = 16 fixed; the cost of N is the view-factor computation once per posture
   // (then cached on disk), not the minute update.
-  std::printf("\n| directions N | view factors, s (1 thread, uncached) | ms per minute update | RMS over zones (J/m2/day) | RMS relative | max relative |\n");
+  std::printf("\n| directions N | view factors, CPU s (1 thread, uncached) | CPU ms per minute update | RMS over zones (J/m2/day) | RMS relative | max relative |\n");
   std::printf("|---:|---:|---:|---:|---:|---:|\n");
   std::map<int, DayRun> runs;
   std::map<int, double> build_s;
   for (int n : {1024, 64, 128, 256}) {
     auto p = mannequin(resolution, n, true, /*cache=*/false);
-    const auto t0 = SteadyClock::now();
+    const double t0 = thread_cpu_s();
     auto pe = make(16, p);  // builds the posed body: mesh, scene, view factors
-    build_s[n] = duration<double>(SteadyClock::now() - t0).count();
+    build_s[n] = thread_cpu_s() - t0;
     runs[n] = run_day(pe, day);
   }
   for (int n : {64, 128, 256, 1024}) {

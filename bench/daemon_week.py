@@ -70,12 +70,13 @@ def run(uvdosed, days, copies, speed, start, resolution):
         proc = subprocess.Popen(cmd, stdout=log, stderr=subprocess.STDOUT)
         samples = []  # (day, rss KiB, files bytes, logical bytes, free bytes)
         next_day = 1
-        peak = 0
+        peak = last_rss = 0
         try:
             while proc.poll() is None:
                 time.sleep(0.2)
                 try:
-                    peak = max(peak, rss_kib(proc.pid))
+                    last_rss = rss_kib(proc.pid) or last_rss
+                    peak = max(peak, last_rss)
                     if not db.exists():
                         continue
                     files, logical, free, last = db_sizes(db)
@@ -85,7 +86,7 @@ def run(uvdosed, days, copies, speed, start, resolution):
                     continue
                 virtual = datetime.fromtimestamp(last + 60, timezone.utc)
                 while next_day <= days and virtual >= t0 + timedelta(days=next_day):
-                    samples.append((next_day, rss_kib(proc.pid), files, logical, free))
+                    samples.append((next_day, last_rss, files, logical, free))
                     next_day += 1
         finally:
             if proc.poll() is None:
@@ -111,7 +112,9 @@ def run(uvdosed, days, copies, speed, start, resolution):
 def main():
     ap = argparse.ArgumentParser(description=__doc__)
     ap.add_argument("--uvdosed", default=str(REPO / "build/bench/daemon/uvdosed"))
-    ap.add_argument("--speed", type=float, default=20000)
+    # 5000: a 5-s sampling slot is 1 ms of real time, enough for a loopback Modbus poll; much faster and
+    # the poller skips slots (minutes go missing and stop costing dose work: the table says how many).
+    ap.add_argument("--speed", type=float, default=5000)
     ap.add_argument("--start", default="2026-06-22T00:00:00Z")
     ap.add_argument("--week-days", type=int, default=7)
     ap.add_argument("--growth-days", type=int, default=1)

@@ -48,8 +48,17 @@ class EmbreePosedBody final : public PosedBody {
   double offset_m = 0;
   std::shared_ptr<BearingState> base;  // bearing 0
 
+  // World occluders only: states by bearing, most recently used kept. Bounded, because a mode like
+  // back_to_sun or random meets a new bearing nearly every minute: unbounded, each minute's scene and
+  // view factors stayed in memory for good (uvdosed's RSS grew ~40 MiB per beach day with a parasol).
+  static constexpr std::size_t kMaxBearingStates = 32;
+  struct CachedState {
+    std::shared_ptr<BearingState> state;
+    std::uint64_t last_used = 0;
+  };
   mutable std::mutex mutex;
-  mutable std::map<long long, std::shared_ptr<BearingState>> by_bearing;  // world occluders only
+  mutable std::map<long long, CachedState> by_bearing;
+  mutable std::uint64_t uses = 0;
 
   const Mesh& mesh() const override { return body; }
   std::span<const float> f_sky() const override { return base->vf->f_sky; }
@@ -98,14 +107,21 @@ class EmbreePosedBody final : public PosedBody {
     const long long key = std::llround(b * 1e6);  // bearings equal to a micro-degree share a state
     if (key == 0 || key == 360000000LL) return base;
     std::lock_guard lock(mutex);
-    auto& slot = by_bearing[key];
-    if (!slot) {
+    auto it = by_bearing.find(key);
+    if (it == by_bearing.end()) {
+      if (by_bearing.size() >= kMaxBearingStates) {
+        auto oldest = by_bearing.begin();
+        for (auto j = by_bearing.begin(); j != by_bearing.end(); ++j)
+          if (j->second.last_used < oldest->second.last_used) oldest = j;
+        by_bearing.erase(oldest);  // callers still holding it keep their shared_ptr
+      }
       auto st = make_state(b);
       if (!st) throw std::runtime_error(st.message());  // the same meshes built at bearing 0: not expected
-      slot = std::move(*st);
+      it = by_bearing.emplace(key, CachedState{std::move(*st), 0}).first;
     }
-    if (with_view_factors) ensure_view_factors(*slot);
-    return slot;
+    it->second.last_used = ++uses;
+    if (with_view_factors) ensure_view_factors(*it->second.state);
+    return it->second.state;
   }
 
   void irradiance(const SunGeometry& sun, double bearing_deg, const sky::Components& c,
