@@ -189,7 +189,7 @@ void error_against_run_time(const std::string& resolution) {
   ref_day_mean /= static_cast<double>(ref.zone_total_jm2.size());
   std::printf("Reference K = 128 bearings: %.2f CPU ms per minute update; zone day doses average %.0f J/m2.\n\n",
               ref.ms_per_minute, ref_day_mean);
-  std::printf("| bearings K | ms per minute update (1 thread) | RMS over zones (J/m2/day) | RMS relative | max relative |\n");
+  std::printf("| bearings K | CPU ms per minute update (1 thread) | RMS over zones (J/m2/day) | RMS relative | max relative |\n");
   std::printf("|---:|---:|---:|---:|---:|\n");
   for (int k : {4, 8, 16, 32}) {
     auto pe = make(k, provider);
