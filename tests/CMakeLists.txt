@@ -94,3 +94,19 @@ add_test(NAME cli.expose_render COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/expose_r
 target_sources(geometry_tests PRIVATE engine/geometry/skinning_test.cpp)
 add_test(NAME cli.expose_profiles COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/expose_profiles_test.sh $<TARGET_FILE:uvdose>
          ${PROJECT_SOURCE_DIR})
+# Issue 6, web side (branch web6): the dashboard in headless chromium, 200 HTTP clients against
+# the minute loop, promtool on a live /metrics, and the Prometheus and Grafana files in config/.
+# The browser and load tests want the machine to themselves (timings, the loop's deadlines).
+add_test(NAME web.dashboard_browser COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/daemon/dashboard_browser_test.py
+         $<TARGET_FILE:uvdosed> ${CMAKE_BINARY_DIR}/artefacts)
+add_test(NAME web.http_load COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/daemon/http_load_test.py
+         $<TARGET_FILE:uvdosed> --json ${CMAKE_BINARY_DIR}/artefacts/http_load.json)
+add_test(NAME web.metrics_promtool COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/daemon/metrics_promtool_test.py
+         $<TARGET_FILE:uvdosed>)
+add_test(NAME config.prometheus_scrape COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/config/prometheus_config_test.py
+         ${PROJECT_SOURCE_DIR})
+add_test(NAME config.grafana_dashboard COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/config/grafana_dashboard_test.py
+         $<TARGET_FILE:uvdosed> ${PROJECT_SOURCE_DIR}/config/grafana/uvdose-dashboard.json)
+set_tests_properties(web.dashboard_browser web.http_load PROPERTIES TIMEOUT 900 RUN_SERIAL TRUE)
+set_tests_properties(web.metrics_promtool config.grafana_dashboard PROPERTIES TIMEOUT 400)
+set_tests_properties(config.prometheus_scrape PROPERTIES TIMEOUT 60)

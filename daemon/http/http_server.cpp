@@ -6,7 +6,13 @@
 #include <nlohmann/json.hpp>
 #include <spdlog/spdlog.h>
 
+#include <sys/resource.h>
+#include <unistd.h>
+
+#include <charconv>
+#include <cmath>
 #include <filesystem>
+#include <limits>
 #include <map>
 #include <sstream>
 
@@ -25,7 +31,15 @@ using namespace std::chrono;
 class BoundedPool final : public httplib::TaskQueue {
  public:
   BoundedPool(std::size_t threads, std::size_t max_queued) : max_queued_(max_queued) {
-    for (std::size_t i = 0; i < threads; ++i) workers_.emplace_back([this] { work(); });
+    for (std::size_t i = 0; i < threads; ++i)
+      workers_.emplace_back([this] {
+        // Workers run at a lower priority (nice +10) than the minute loop and the instrument
+        // pollers: when clients keep both cores busy, the scheduler still gives the loop the CPU
+        // it needs, so load slows answers down but never costs a minute. Best effort: a failure
+        // only means equal priority.
+        setpriority(PRIO_PROCESS, static_cast<id_t>(gettid()), 10);
+        work();
+      });
   }
   void enqueue(std::function<void()> fn) override {
     std::unique_lock lock(mutex_);
@@ -183,9 +197,23 @@ std::string minute_event_json(const daemon::Snapshot& s) {
   return j.dump();
 }
 
+namespace {
+// A sample value in the exposition format: the shortest text that reads back to the same double
+// (so bucket bounds print as le="0.005", not 0.0050000000000000001), and Prometheus' spelling
+// of the non-finite values.
+std::string sample_value(double v) {
+  if (std::isnan(v)) return "NaN";
+  if (std::isinf(v)) return v > 0 ? "+Inf" : "-Inf";
+  char buf[32];
+  auto [end, ec] = std::to_chars(buf, buf + sizeof buf, v);
+  return ec == std::errc{} ? std::string(buf, end) : std::string("NaN");
+}
+}  // namespace
+
 std::string metrics_text(const daemon::Snapshot& s, const std::string& version) {
   std::ostringstream o;
-  o.precision(17);
+  // Every double goes through sample_value; integers (counts, timestamps) print exactly as they are.
+  const auto num = [](double v) { return sample_value(v); };
   auto head = [&](const char* name, const char* type, const char* help) {
     o << "# HELP " << name << ' ' << help << "\n# TYPE " << name << ' ' << type << "\n";
   };
@@ -193,7 +221,7 @@ std::string metrics_text(const daemon::Snapshot& s, const std::string& version) 
   o << "uvdose_build_info{version=\"" << escape_label(version) << "\"} 1\n";
   if (s.minute && s.minute->uvi) {
     head("uvdose_uv_index", "gauge", "UV index of the last minute (40 m2/W times global erythemal irradiance).");
-    o << "uvdose_uv_index " << *s.minute->uvi << "\n";
+    o << "uvdose_uv_index " << num(*s.minute->uvi) << "\n";
   }
   if (s.minute) {
     head("uvdose_erythemal_irradiance_watts_per_square_meter", "gauge",
@@ -201,7 +229,7 @@ std::string metrics_text(const daemon::Snapshot& s, const std::string& version) 
     const auto& m = *s.minute;
     for (auto [component, value] : {std::pair{"global", m.e_g_wm2}, std::pair{"direct_normal", m.e_b_wm2},
                                     std::pair{"diffuse", m.e_d_wm2}, std::pair{"reflected", m.e_r_wm2}}) {
-      o << "uvdose_erythemal_irradiance_watts_per_square_meter{component=\"" << component << "\"} " << value << "\n";
+      o << "uvdose_erythemal_irradiance_watts_per_square_meter{component=\"" << component << "\"} " << num(value) << "\n";
     }
     head("uvdose_last_minute_timestamp_seconds", "gauge", "Start of the last processed minute (unix time).");
     o << "uvdose_last_minute_timestamp_seconds " << m.minute_utc_s << "\n";
@@ -210,7 +238,7 @@ std::string metrics_text(const daemon::Snapshot& s, const std::string& version) 
   for (const auto& p : s.profiles)
     for (const auto& z : p.zones)
       o << "uvdose_dose_joules_per_square_meter{profile=\"" << escape_label(p.name) << "\",zone=\""
-        << escape_label(z.zone) << "\"} " << z.total_jm2 << "\n";
+        << escape_label(z.zone) << "\"} " << num(z.total_jm2) << "\n";
   head("uvdose_instrument_up", "gauge", "1 when the instrument's last poll gave at least one good channel.");
   for (const auto& i : s.instruments) o << "uvdose_instrument_up{instrument=\"" << escape_label(i.name) << "\"} " << (i.up ? 1 : 0) << "\n";
   head("uvdose_instrument_errors_total", "counter", "Channel faults of each instrument by kind.");
@@ -220,17 +248,19 @@ std::string metrics_text(const daemon::Snapshot& s, const std::string& version) 
         << "\"} " << n << "\n";
   head("uvdose_loop_duration_seconds", "histogram", "CPU-bound work of one minute's loop iteration.");
   for (std::size_t b = 0; b < daemon::Snapshot::kLoopBucketsS.size(); ++b)
-    o << "uvdose_loop_duration_seconds_bucket{le=\"" << daemon::Snapshot::kLoopBucketsS[b] << "\"} "
+    o << "uvdose_loop_duration_seconds_bucket{le=\"" << num(daemon::Snapshot::kLoopBucketsS[b]) << "\"} "
       << s.loop_duration_bucket_counts[b] << "\n";
   o << "uvdose_loop_duration_seconds_bucket{le=\"+Inf\"} " << s.loop_duration_count << "\n";
-  o << "uvdose_loop_duration_seconds_sum " << s.loop_duration_sum_s << "\n";
+  o << "uvdose_loop_duration_seconds_sum " << num(s.loop_duration_sum_s) << "\n";
   o << "uvdose_loop_duration_seconds_count " << s.loop_duration_count << "\n";
   head("uvdose_alerts_total", "counter", "Alerts fired since the daemon started.");
   o << "uvdose_alerts_total " << s.alerts_total << "\n";
-  head("uvdose_minutes_missing_total", "counter", "Minutes without a usable measurement since start.");
-  o << "uvdose_minutes_missing_total " << s.minutes_missing << "\n";
-  head("uvdose_database_pending_minutes", "gauge", "Minutes held in memory while the database refuses writes.");
-  o << "uvdose_database_pending_minutes " << s.pending_commits << "\n";
+  // Named after records, not "minutes": Prometheus' linter wants time quantities in seconds, and
+  // these are counts of minute records.
+  head("uvdose_minute_records_missing_total", "counter", "Minute records without a usable measurement since start.");
+  o << "uvdose_minute_records_missing_total " << s.minutes_missing << "\n";
+  head("uvdose_database_pending_records", "gauge", "Minute records held in memory while the database refuses writes.");
+  o << "uvdose_database_pending_records " << s.pending_commits << "\n";
   return o.str();
 }
 
@@ -241,8 +271,20 @@ struct HttpServer::Impl {
   MapRenderer renderer;
   httplib::Server server;
   std::atomic<int> streams{0};
-  std::mutex map_mutex;
-  std::map<std::string, std::pair<std::int64_t, std::string>> map_cache;  // key -> (minute, bytes)
+  // Mannequin pictures, cached per profile and view for the minute they show. Rendering is the
+  // one expensive thing a client can ask for, so it is bounded: one render per picture at a time
+  // (when a minute arrives and many clients ask at once, one renders and the others wait for it),
+  // and one render in the whole server at a time (render_gate). A client that would have to wait
+  // for a render while an older picture exists gets that one (a minute old) straight away.
+  struct MapEntry {
+    std::mutex render_mutex;  // held while this picture renders
+    std::mutex value_mutex;   // guards minute and bytes
+    std::int64_t minute = std::numeric_limits<std::int64_t>::min();
+    std::shared_ptr<const std::string> bytes;
+  };
+  std::mutex map_mutex;  // guards map_cache itself (entries are never removed)
+  std::map<std::string, std::unique_ptr<MapEntry>> map_cache;
+  std::mutex render_gate;
 
   Impl(ServerOptions o, daemon::SnapshotBox& s, EventBroker& e, MapRenderer r)
       : options(std::move(o)), snapshots(s), events(e), renderer(std::move(r)) {}
@@ -272,15 +314,40 @@ struct HttpServer::Impl {
   std::string cached_map(const daemon::Snapshot& s, const std::string& profile, const std::string& kind) {
     const std::int64_t minute = s.minute ? s.minute->minute_utc_s : -1;
     const std::string key = profile + "/" + kind;
+    MapEntry* entry = nullptr;
     {
       std::lock_guard lock(map_mutex);
-      auto it = map_cache.find(key);
-      if (it != map_cache.end() && it->second.first == minute) return it->second.second;
+      auto& slot = map_cache[key];
+      if (!slot) slot = std::make_unique<MapEntry>();
+      entry = slot.get();
     }
-    std::string bytes = kind == "ply" ? renderer.ply(s, profile) : renderer.png(s, profile, kind);
-    std::lock_guard lock(map_mutex);
-    map_cache[key] = {minute, bytes};
-    return bytes;
+    auto current = [&]() -> std::pair<std::int64_t, std::shared_ptr<const std::string>> {
+      std::lock_guard lock(entry->value_mutex);
+      return {entry->minute, entry->bytes};
+    };
+    auto [have_minute, have] = current();
+    if (have && have_minute >= minute) return *have;
+    std::unique_lock render_lock(entry->render_mutex, std::try_to_lock);
+    if (!render_lock) {
+      if (have && !have->empty()) return *have;  // being rendered: the previous minute's picture
+      render_lock.lock();
+      std::tie(have_minute, have) = current();
+      if (have && have_minute >= minute) return *have;  // rendered while we waited
+    }
+    std::unique_lock gate(render_gate, std::try_to_lock);
+    if (!gate) {
+      if (have && !have->empty()) return *have;  // another picture renders: serve this one as it is
+      gate.lock();
+    }
+    auto bytes = std::make_shared<const std::string>(kind == "ply" ? renderer.ply(s, profile)
+                                                                   : renderer.png(s, profile, kind));
+    std::lock_guard lock(entry->value_mutex);
+    // A newer minute may have been rendered by a request that took the lock first: keep it.
+    if (entry->minute < minute || !entry->bytes) {
+      entry->minute = minute;
+      entry->bytes = bytes;
+    }
+    return *entry->bytes;
   }
 };
 

@@ -344,11 +344,14 @@ void MinuteLoop::process_minute(UtcMillis minute) {
   if (row.status == "missing") ++minutes_missing_;
 
   add_to_profiles(row, c, commit_row);
+  // `row` lives inside commit_row, which commit() takes by move: readers get a copy made before,
+  // or they would see the moved-from strings (an empty status on the dashboard and in the API).
+  const store::MinuteRow published = row;
   commit(std::move(commit_row));
   ++minutes_processed_;
   const double loop_s = duration<double>(steady_clock::now() - t0).count();
-  publish_snapshot(row, loop_s);
-  evaluate_alerts(row);
+  publish_snapshot(published, loop_s);
+  evaluate_alerts(published);
   // The loop is alive even while the database refuses writes: keep the watchdog fed, or systemd
   // would restart us and lose the minutes held in memory.
   if (on_iteration) on_iteration(*snapshots_.load());

@@ -1,0 +1,256 @@
+#!/usr/bin/python3
+"""Load on uvdosed's HTTP server: event-stream clients and API pollers (status, current, profiles,
+history, metrics, map.png) at once for a while, against the default simulated station in virtual
+time. Passes when no request failed, every stream saw consecutive minutes, and the minute loop
+kept every minute (SQLite holds each minute of the span once, none 'missing', and the loop did
+not fall behind the virtual clock). Prints p50/p99 latency per endpoint and overall.
+usage: http_load_test.py UVDOSED [--streams N] [--pollers N] [--duration S] [--speed X] [--json FILE]"""
+import argparse
+import http.client
+import json
+import os
+import platform
+import random
+import socket
+import sys
+import tempfile
+import threading
+import time
+
+sys.path.insert(0, os.path.dirname(__file__))
+import web_harness  # noqa: E402
+
+START = "2024-06-21T07:00:00Z"  # 09:00 local: every profile's dose grows, so every map changes
+PROFILES = ["construction_worker", "gardener", "office_lunch_break", "beach_leisure", "mountain_guide_snow"]
+
+
+def percentile(sorted_values, q):
+    if not sorted_values:
+        return float("nan")
+    i = min(len(sorted_values) - 1, max(0, int(round(q * (len(sorted_values) - 1)))))
+    return sorted_values[i]
+
+
+class Results:
+    def __init__(self):
+        self.lock = threading.Lock()
+        self.latency = {}   # endpoint -> [seconds]
+        self.errors = []    # (endpoint, what)
+        self.stream_minutes = []  # per stream: number of minute events
+        self.stream_gaps = []     # (stream, previous id, id) where ids were not consecutive minutes
+
+    def record(self, endpoint, seconds):
+        with self.lock:
+            self.latency.setdefault(endpoint, []).append(seconds)
+
+    def error(self, endpoint, what):
+        with self.lock:
+            if len(self.errors) < 1000:
+                self.errors.append((endpoint, what))
+
+
+def poller(port, stop, results, seed):
+    """One API client: keep-alive connection, the dashboard's requests in a random order with a
+    short think time, reconnecting whenever the server closes the connection."""
+    rng = random.Random(seed)
+    conn = None
+    while not stop.is_set():
+        profile = rng.choice(PROFILES)
+        endpoint, path = rng.choice([
+            ("status", "/api/v1/status"), ("current", "/api/v1/current"), ("profiles", "/api/v1/profiles"),
+            ("history", "/api/v1/history?limit=120"), ("metrics", "/metrics"),
+            ("map.png", "/api/v1/profiles/%s/map.png?view=%s" % (profile, rng.choice(["front", "back"])))])
+        t0 = time.monotonic()
+        try:
+            if conn is None:
+                conn = http.client.HTTPConnection("127.0.0.1", port, timeout=30)
+            conn.request("GET", path)
+            r = conn.getresponse()
+            body = r.read()
+            elapsed = time.monotonic() - t0
+            if r.status != 200 or not body:
+                results.error(endpoint, "HTTP %d %r" % (r.status, body[:120]))
+            else:
+                results.record(endpoint, elapsed)
+            if r.getheader("Connection", "").lower() == "close":
+                conn.close()
+                conn = None
+        except (http.client.RemoteDisconnected, BrokenPipeError, ConnectionResetError) as e:
+            # The server may close an idle keep-alive connection just as a request goes out:
+            # retry once on a fresh connection; a second failure is an error.
+            conn.close()
+            conn = None
+            try:
+                c = http.client.HTTPConnection("127.0.0.1", port, timeout=30)
+                c.request("GET", path)
+                r = c.getresponse()
+                body = r.read()
+                elapsed = time.monotonic() - t0
+                if r.status != 200 or not body:
+                    results.error(endpoint, "HTTP %d after reconnect" % r.status)
+                else:
+                    results.record(endpoint, elapsed)
+                c.close()
+            except (OSError, http.client.HTTPException) as e2:
+                results.error(endpoint, "%s, then %s" % (e, e2))
+        except (OSError, http.client.HTTPException) as e:
+            results.error(endpoint, repr(e))
+            if conn:
+                conn.close()
+            conn = None
+        stop.wait(rng.uniform(0.05, 0.25))
+    if conn:
+        conn.close()
+
+
+def streamer(port, stop, results, index, connected):
+    """One EventSource-like client: reads /api/v1/events and checks that the minute ids it gets
+    are consecutive minutes (the server must not drop events for a busy client)."""
+    minutes = 0
+    last = None
+    try:
+        sock = socket.create_connection(("127.0.0.1", port), timeout=40)
+        sock.sendall(b"GET /api/v1/events HTTP/1.1\r\nHost: 127.0.0.1\r\nAccept: text/event-stream\r\n\r\n")
+        buffer = b""
+        head_done = False
+        connected.release()
+        while not stop.is_set():
+            chunk = sock.recv(65536)
+            if not chunk:
+                results.error("events", "stream %d closed by the server" % index)
+                break
+            buffer += chunk
+            if not head_done:
+                if b"\r\n\r\n" not in buffer:
+                    continue
+                head, buffer = buffer.split(b"\r\n\r\n", 1)
+                if not head.startswith(b"HTTP/1.1 200"):
+                    results.error("events", "stream %d: %r" % (index, head[:100]))
+                    break
+                head_done = True
+            # Chunked transfer encoding wraps the SSE text; ids are found in it regardless of the
+            # chunk boundaries because an event is written in one chunk.
+            while b"\n\n" in buffer:
+                block, buffer = buffer.split(b"\n\n", 1)
+                event_id, event_type = None, None
+                for line in block.split(b"\n"):
+                    if line.startswith(b"id: "):
+                        event_id = int(line[4:])
+                    elif line.startswith(b"event: "):
+                        event_type = line[7:].strip()
+                if event_type == b"minute" and event_id is not None:
+                    if last is not None and event_id != last + 60:
+                        with results.lock:
+                            results.stream_gaps.append((index, last, event_id))
+                    last = event_id
+                    minutes += 1
+        sock.close()
+    except OSError as e:
+        if not stop.is_set():
+            results.error("events", "stream %d: %r" % (index, e))
+        connected.release()
+    with results.lock:
+        results.stream_minutes.append(minutes)
+
+
+def main():
+    ap = argparse.ArgumentParser()
+    ap.add_argument("uvdosed")
+    ap.add_argument("--streams", type=int, default=100)
+    ap.add_argument("--pollers", type=int, default=100)
+    ap.add_argument("--duration", type=float, default=60)
+    ap.add_argument("--speed", type=float, default=60, help="virtual seconds per real second")
+    ap.add_argument("--http-threads", type=int, default=16)
+    ap.add_argument("--max-lag-min", type=float, default=5, help="allowed lag of the loop behind virtual time")
+    ap.add_argument("--json", help="write the figures to this file")
+    a = ap.parse_args()
+
+    with tempfile.TemporaryDirectory(prefix="uvdose_load_") as d:
+        config = web_harness.write_default_station(d, http_threads=a.http_threads)
+        daemon = web_harness.Daemon(a.uvdosed, config, START, a.speed)
+        try:
+            daemon.wait_for_minutes(2, timeout_s=300)
+            results = Results()
+            stop = threading.Event()
+            connected = threading.Semaphore(0)
+            threads = [threading.Thread(target=streamer, args=(daemon.port, stop, results, i, connected), daemon=True)
+                       for i in range(a.streams)]
+            for t in threads:
+                t.start()
+            for _ in range(a.streams):  # every stream is open before the clock of the test starts
+                connected.acquire(timeout=60)
+            pollers = [threading.Thread(target=poller, args=(daemon.port, stop, results, i), daemon=True)
+                       for i in range(a.pollers)]
+            before = daemon.get_json("/api/v1/status")
+            t_start = time.monotonic()
+            for t in pollers:
+                t.start()
+            max_lag = 0.0
+            # The main thread samples the loop's progress against the virtual clock meanwhile.
+            while time.monotonic() - t_start < a.duration:
+                time.sleep(1.0)
+                s = daemon.get_json("/api/v1/status")
+                expected = a.speed * (time.monotonic() - t_start) / 60.0
+                max_lag = max(max_lag, expected - (s["minutes_processed"] - before["minutes_processed"]))
+            stop.set()
+            t_end = time.monotonic()
+            after = daemon.get_json("/api/v1/status")
+            for t in pollers:
+                t.join(timeout=60)
+            for t in threads:
+                t.join(timeout=60)  # a stream wakes at the next event or keep-alive (<= 15 s)
+            elapsed = t_end - t_start
+            final_lag = a.speed * elapsed / 60.0 - (after["minutes_processed"] - before["minutes_processed"])
+        finally:
+            rc = daemon.stop()
+        assert rc == 0, "uvdosed exit %d:\n%s" % (rc, daemon.log_text()[-3000:])
+
+        # The archive: every minute from before the load to its end, once, and none missing.
+        first = web_harness.db_rows_ro(daemon.db_path, "SELECT min(minute_utc) FROM minute")[0][0]
+        last = web_harness.db_rows_ro(daemon.db_path, "SELECT max(minute_utc) FROM minute")[0][0]
+        n, distinct = web_harness.db_rows_ro(daemon.db_path, "SELECT count(*), count(DISTINCT minute_utc) FROM minute")[0]
+        missing = web_harness.db_rows_ro(daemon.db_path, "SELECT count(*) FROM minute WHERE status = 'missing'")[0][0]
+        samples = sorted(r[0] for r in web_harness.db_rows_ro(daemon.db_path, "SELECT sample_count FROM minute"))
+
+    all_latency = sorted(x for v in results.latency.values() for x in v)
+    requests = len(all_latency)
+    figures = {
+        "machine": "%s, %d cores, %s" % (platform.node(), os.cpu_count(), platform.platform()),
+        "streams": a.streams, "pollers": a.pollers, "duration_s": round(elapsed, 1), "speed": a.speed,
+        "requests": requests, "requests_per_s": round(requests / elapsed, 1), "errors": len(results.errors),
+        "p50_ms": round(1000 * percentile(all_latency, 0.50), 2),
+        "p99_ms": round(1000 * percentile(all_latency, 0.99), 2),
+        "max_ms": round(1000 * (all_latency[-1] if all_latency else float("nan")), 2),
+        "per_endpoint": {k: {"n": len(v), "p50_ms": round(1000 * percentile(sorted(v), 0.5), 2),
+                             "p99_ms": round(1000 * percentile(sorted(v), 0.99), 2)}
+                         for k, v in sorted(results.latency.items())},
+        "minutes_stored": n, "minutes_in_span": (last - first) // 60 + 1, "minutes_missing": missing,
+        "minutes_during_load": after["minutes_processed"] - before["minutes_processed"],
+        "max_loop_lag_min": round(max_lag, 2), "final_loop_lag_min": round(final_lag, 2),
+        "samples_per_minute_min": samples[0] if samples else None,
+        "samples_per_minute_median": samples[len(samples) // 2] if samples else None,
+        "stream_minute_events_min": min(results.stream_minutes) if results.stream_minutes else 0,
+        "stream_gaps": len(results.stream_gaps),
+    }
+    print(json.dumps(figures, indent=2))
+    if a.json:
+        with open(a.json, "w") as f:
+            json.dump(figures, f, indent=2)
+
+    assert not results.errors, results.errors[:10]
+    assert len(results.stream_minutes) == a.streams, (len(results.stream_minutes), a.streams)
+    assert not results.stream_gaps, results.stream_gaps[:10]
+    # Each stream followed the minutes of the load (some may start or end one event apart).
+    assert figures["stream_minute_events_min"] >= figures["minutes_during_load"] - 2, figures
+    assert n == distinct == (last - first) // 60 + 1, (n, distinct, first, last)
+    assert missing == 0, "%d minutes 'missing' under load" % missing
+    assert figures["minutes_during_load"] >= a.speed * elapsed / 60.0 - a.max_lag_min, figures
+    assert max_lag <= a.max_lag_min, "the loop fell %.1f virtual minutes behind" % max_lag
+    for endpoint in ("status", "current", "profiles", "history", "metrics", "map.png"):
+        assert results.latency.get(endpoint), "no successful %s request" % endpoint
+    print("http load test: OK, p50 %.1f ms, p99 %.1f ms over %d requests; %d minutes kept, none missing" % (
+        figures["p50_ms"], figures["p99_ms"], requests, figures["minutes_during_load"]))
+
+
+if __name__ == "__main__":
+    main()
