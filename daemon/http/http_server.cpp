@@ -286,6 +286,26 @@ struct HttpServer::Impl {
   std::map<std::string, std::unique_ptr<MapEntry>> map_cache;
   std::mutex render_gate;
 
+  // The profiles document changes once a minute but is asked for by every dashboard and poller:
+  // serialise it once per snapshot. The snapshot is held, so its address cannot be reused.
+  std::mutex profiles_mutex;
+  std::shared_ptr<const daemon::Snapshot> profiles_of;
+  std::shared_ptr<const std::string> profiles_text;
+
+  std::shared_ptr<const std::string> profiles_document(const std::shared_ptr<const daemon::Snapshot>& s) {
+    {
+      std::lock_guard lock(profiles_mutex);
+      if (profiles_of == s) return profiles_text;
+    }
+    json list = json::array();
+    for (const auto& p : s->profiles) list.push_back(profile_json(p));
+    auto text = std::make_shared<const std::string>(json{{"profiles", list}}.dump());
+    std::lock_guard lock(profiles_mutex);
+    profiles_of = s;
+    profiles_text = text;
+    return text;
+  }
+
   Impl(ServerOptions o, daemon::SnapshotBox& s, EventBroker& e, MapRenderer r)
       : options(std::move(o)), snapshots(s), events(e), renderer(std::move(r)) {}
 
@@ -428,10 +448,7 @@ void HttpServer::routes() {
   });
 
   svr.Get("/api/v1/profiles", [impl](const httplib::Request&, httplib::Response& res) {
-    auto s = impl->snapshots.load();
-    json list = json::array();
-    for (const auto& p : s->profiles) list.push_back(profile_json(p));
-    res.set_content(json{{"profiles", list}}.dump(), "application/json");
+    res.set_content(*impl->profiles_document(impl->snapshots.load()), "application/json");
   });
 
   svr.Get(R"(/api/v1/profiles/([^/]+))", [impl](const httplib::Request& req, httplib::Response& res) {
