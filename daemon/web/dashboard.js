@@ -268,6 +268,7 @@ const TOP_ZONES = 8;
 
 function duration(minutes) {
   const m = Math.round(minutes);
+  if (m < 1) return 'under a minute';
   return m < 60 ? `${m} min` : `${Math.floor(m / 60)} h ${String(m % 60).padStart(2, '0')} min`;
 }
 
