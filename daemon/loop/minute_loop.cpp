@@ -323,8 +323,11 @@ void MinuteLoop::process_minute(UtcMillis minute) {
 
   fill_gap_before(row, commit_row);
   add_to_profiles(row, c, commit_row);
+  // `row` lives inside commit_row, which commit() takes by move: readers get a copy made before,
+  // or they would see the moved-from strings (an empty status on the dashboard and in the API).
+  const store::MinuteRow published = row;
   commit(std::move(commit_row));
-  if (row.minute_utc_s % 3600 == 0 && database_error_.empty()) {
+  if (published.minute_utc_s % 3600 == 0 && database_error_.empty()) {
     try {  // hourly: old raw samples and delivered notifications go
       store_.apply_retention(config_.storage.retention, row.minute_utc_s);
     } catch (const store::SqliteError& e) {
@@ -333,8 +336,8 @@ void MinuteLoop::process_minute(UtcMillis minute) {
   }
   ++minutes_processed_;
   const double loop_s = duration<double>(steady_clock::now() - t0).count();
-  publish_snapshot(row, loop_s);
-  evaluate_alerts(row);
+  publish_snapshot(published, loop_s);
+  evaluate_alerts(published);
   // The loop is alive even while the database refuses writes: keep the watchdog fed, or systemd
   // would restart us and lose the minutes held in memory.
   if (on_iteration) on_iteration(*snapshots_.load());
