@@ -84,14 +84,15 @@ exposure::MinuteInput clear_sky_minute(sys_seconds minute_start) {
   return in;
 }
 
-enum class Case { midday, midday_no_shortcuts, overcast_no_direct, night };
+enum class Case { midday, midday_no_shortcuts, midday_table, overcast_no_direct, night };
 
 // One minute's add_minute, as the daemon calls it (per-zone increments reported). Each iteration
 // processes the next minute, so the random bearing offsets vary as they do in a real run.
 void BM_MinuteUpdate(benchmark::State& state, std::string resolution, int bearings, Case which) {
   const bool shortcuts = which != Case::midday_no_shortcuts;
+  const double table_step_deg = which == Case::midday_table ? exposure::kDefaultDirectTableStepDeg : 0.0;
   auto pe = exposure::ProfileExposure::create(all_day_profile(bearings), shared_provider(resolution, shortcuts),
-                                              {.shortcuts = shortcuts})
+                                              {.shortcuts = shortcuts, .direct_table_step_deg = table_step_deg})
                 .value();
   auto acc = pe.new_accumulator();
   exposure::MinuteInput in = clear_sky_minute(which == Case::night ? kNightMinute : kMiddayMinute);
@@ -102,6 +103,9 @@ void BM_MinuteUpdate(benchmark::State& state, std::string resolution, int bearin
     in.components.direct_normal_wm2 = 0;
   }
   const sys_seconds first = in.minute_start_utc;
+  // The table's two nodes for this zenith are filled once, outside the timing: this is the warm
+  // minute of a table that has seen the zenith before (the fills are counted in the day tables).
+  if (which == Case::midday_table) pe.add_minute(in, acc);
   long minute = 0, calls = 0;
   for (auto _ : state) {
     in.minute_start_utc = first + minutes{minute++ % 60};
@@ -138,7 +142,7 @@ double thread_cpu_s() {
 
 struct DayRun {
   std::vector<double> zone_total_jm2;  // the day's area-weighted mean dose per zone
-  double ms_per_minute = 0;            // mean add_minute wall time, one thread
+  double ms_per_minute = 0;            // mean add_minute CPU time, one thread
 };
 
 DayRun run_day(exposure::ProfileExposure& pe, const std::vector<exposure::MinuteInput>& day) {
@@ -216,6 +220,22 @@ void error_against_run_time(const std::string& resolution) {
     std::printf("| %d%s | %.2f | %.2f | %.2f | %.3f %% | %.3f %% |\n", n, n == 1024 ? " (reference)" : "", build_s[n],
                 runs[n].ms_per_minute, e.rms_jm2, 100 * e.rms_relative, 100 * e.max_relative);
   }
+
+  // Direct-beam tables (K = 16, N = 128): the day once with empty tables (every node filled on the
+  // way: the cost of a first day) and once more with the same tables (warm: every later day whose
+  // sun stays within zeniths already seen), against the same K = 128 exact reference.
+  std::printf("\n| direct table step | table memory (MiB) | CPU ms per minute, first day | CPU ms per minute, warm | RMS over zones (J/m2/day) | RMS relative | max relative |\n");
+  std::printf("|---|---:|---:|---:|---:|---:|---:|\n");
+  for (double step : {0.0, 0.25, 0.5, 1.0, 2.0}) {
+    auto pe = exposure::ProfileExposure::create(all_day_profile(16), provider, {.direct_table_step_deg = step}).value();
+    const DayRun first = run_day(pe, day);
+    const DayRun warm = run_day(pe, day);
+    const ZoneError e = zone_error(warm, ref);
+    std::printf("| %s | %s | %.3f | %.3f | %.2f | %.3f %% | %.3f %% |\n",
+                step == 0 ? "none (K = 16 casts per minute)" : (std::to_string(step).substr(0, 4) + " deg").c_str(),
+                step == 0 ? "-" : std::to_string(pe.direct_table_bytes() / 1048576.0).substr(0, 5).c_str(),
+                first.ms_per_minute, warm.ms_per_minute, e.rms_jm2, 100 * e.rms_relative, 100 * e.max_relative);
+  }
   std::fflush(stdout);
 }
 
@@ -240,6 +260,9 @@ int main(int argc, char** argv) {
         ->Unit(benchmark::kMillisecond)->MeasureProcessCPUTime();
     benchmark::RegisterBenchmark(("minute_update/" + r + "/K16/midday_no_shortcuts").c_str(), BM_MinuteUpdate, r, 16,
                                  Case::midday_no_shortcuts)
+        ->Unit(benchmark::kMillisecond)->MeasureProcessCPUTime();
+    benchmark::RegisterBenchmark(("minute_update/" + r + "/K16/midday_direct_table").c_str(), BM_MinuteUpdate, r, 16,
+                                 Case::midday_table)
         ->Unit(benchmark::kMillisecond)->MeasureProcessCPUTime();
     benchmark::RegisterBenchmark(("minute_update/" + r + "/K16/overcast_Eb0").c_str(), BM_MinuteUpdate, r, 16,
                                  Case::overcast_no_direct)

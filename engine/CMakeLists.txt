@@ -14,6 +14,7 @@ target_sources(uvdose_engine PRIVATE
   profile/profile.cpp
   dose/accumulator.cpp
   exposure/profile_exposure.cpp
+  exposure/direct_table.cpp
   exposure/mannequin_provider.cpp
 )
 target_link_libraries(uvdose_engine PUBLIC tomlplusplus::tomlplusplus)

@@ -36,6 +36,7 @@ add_executable(dose_tests
   engine/profile_test.cpp
   engine/dose_accumulator_test.cpp
   engine/profile_exposure_test.cpp
+  engine/direct_table_test.cpp
   cli/expose_job_test.cpp
 )
 target_link_libraries(dose_tests PRIVATE uvdose_engine uvdose_cli GTest::gtest_main)

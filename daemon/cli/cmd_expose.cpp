@@ -88,6 +88,9 @@ void register_expose(CLI::App& app, Runner& run_command) {
   sub->add_option("--resolution", cmd->mannequin.resolution, "mannequin resolution (coarse .. fine)");
   sub->add_option("--directions", cmd->mannequin.visibility.directions, "directions per vertex for view factors");
   sub->add_option("--threads", cmd->mannequin.visibility.threads, "threads (0: all)");
+  sub->add_option("--direct-table-step", cmd->job.direct_table_step_deg,
+                  "sun-zenith step (deg) of the direct-beam tables of random and sun-relative bearings; 0: rays every minute")
+      ->check(CLI::Range(0.0, 10.0));
   sub->add_option("--cache-dir", cmd->mannequin.visibility.cache_dir, "view-factor cache directory");
   sub->add_flag("--no-progress", cmd->no_progress, "no progress bar even on a terminal");
   sub->add_option("--colour-map", cmd->colour_map, "pictures in the paper's false colour, viridis, or both")

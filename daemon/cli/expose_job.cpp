@@ -160,7 +160,7 @@ int run_expose(const ExposeOptions& opt, const ExposeDependencies& deps, std::os
   } else if (!opt.use_file_sun) {
     return fail("--station is needed to compute the sun (or give --use-file-sun with zenith and azimuth columns)");
   }
-  auto created = exposure::ProfileExposure::create(std::move(loaded.value()), deps.bodies, {.zones_read = opt.zones, .report_increments = false});
+  auto created = exposure::ProfileExposure::create(std::move(loaded.value()), deps.bodies, {.zones_read = opt.zones, .report_increments = false, .direct_table_step_deg = opt.direct_table_step_deg});
   if (!created) return fail(created.message());
   exposure::ProfileExposure& pe = *created;
   const profile::Profile& prof = pe.profile();

@@ -29,6 +29,7 @@ struct ExposeOptions {
   std::optional<double> diffuse_fraction;   // global-only files: E_d = f x E_g
   std::vector<std::string> zones;           // zones to report (empty: all)
   bool progress = false;                    // a progress bar on `err` (a terminal)
+  double direct_table_step_deg = exposure::kDefaultDirectTableStepDeg;  // 0: direct rays every minute
 };
 
 // The geometry side's pictures of the final dose (PLY with vertex colours, PNG renders).

@@ -59,6 +59,7 @@ void parse_engine(TableReader r, EngineSettings& s, const std::string& file) {
   s.directions = static_cast<int>(r.integer("directions", s.directions, 4, 65536));
   s.threads = static_cast<int>(r.integer("threads", s.threads, 0, 256));
   s.cache_dir = resolve(file, r.string("cache_dir", ""));
+  s.direct_table_step_deg = r.number("direct_table_step_deg", s.direct_table_step_deg, 0.0, 10.0);
   r.finish();
 }
 

@@ -14,6 +14,7 @@
 #include "daemon/store/store.hpp"
 #include "drivers/instrument_config.hpp"
 #include "engine/common/result.hpp"
+#include "engine/exposure/profile_exposure.hpp"
 #include "engine/profile/profile.hpp"
 
 namespace uvdose::config {
@@ -39,6 +40,8 @@ struct EngineSettings {
   int directions = 256;
   int threads = 0;
   std::string cache_dir;  // view-factor cache; empty: <database dir>/cache
+  // Sun-zenith step of the direct-beam tables (0: K direct ray casts every minute).
+  double direct_table_step_deg = exposure::kDefaultDirectTableStepDeg;
 };
 
 struct ProfileRef {

@@ -78,7 +78,8 @@ Status MinuteLoop::start_instruments() {
 Status MinuteLoop::build_profiles(std::map<std::string, std::unique_ptr<dose::DoseAccumulator>> keep) {
   std::vector<ProfileRuntime> built;
   for (const auto& ref : config_.profiles) {
-    auto pe = exposure::ProfileExposure::create(ref.profile, body_provider_);
+    auto pe = exposure::ProfileExposure::create(ref.profile, body_provider_,
+                                                {.direct_table_step_deg = config_.engine.direct_table_step_deg});
     if (!pe) return make_error("profile " + ref.name + ": " + pe.message());
     ProfileRuntime rt;
     rt.ref = ref;

@@ -135,6 +135,8 @@ class EmbreePosedBody final : public PosedBody {
     const bool need_diffuse = all || c.diffuse_wm2 != 0;
     const bool need_reflected = all || c.reflected_wm2 != 0;  // no ground work when E_r = 0
     if (!need_direct && !need_diffuse && !need_reflected) return;
+    if (!world_occluders.empty() && options.world_bearing_step_deg > 0)
+      bearing_deg = options.world_bearing_step_deg * std::round(bearing_deg / options.world_bearing_step_deg);
     const auto st = state_at(bearing_deg, need_diffuse || need_reflected);
     auto active = [&](std::size_t i) { return !mask || (*mask)[i]; };
 
@@ -180,6 +182,8 @@ Result<std::shared_ptr<const PosedBody>> PosedBody::build(geometry::Mesh body, s
   if (options.directions < 1 || options.directions > (1 << 20))
     return make_error("visibility: directions " + std::to_string(options.directions) + " is outside [1, 1048576]");
   if (options.threads < 0) return make_error("visibility: threads must be >= 0");
+  if (!(options.world_bearing_step_deg >= 0 && options.world_bearing_step_deg <= 90))
+    return make_error("visibility: world_bearing_step_deg must be in [0, 90]");
   auto device = visibility::EmbreeDevice::create(options.threads);
   if (!device) return device.error();
   auto pb = std::make_shared<EmbreePosedBody>();

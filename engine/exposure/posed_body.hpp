@@ -41,6 +41,11 @@ struct VisibilityOptions {
   int directions = 256;        // cosine-weighted directions per vertex for F_sky and F_gnd
   int threads = 0;             // 0: all hardware threads; 1 must work
   std::string cache_dir;       // empty: no on-disk cache of view factors
+  // With world-fixed occluders (parasol, wall, mesh) the body's bearing is rounded to this step:
+  // every bearing met costs a scene and a set of view factors (in memory and in the disk cache),
+  // so a sun-following or random orientation would otherwise build new ones every minute.
+  // 0: exact bearings. Without world-fixed occluders bearings are always exact (nothing is built).
+  double world_bearing_step_deg = 1.0;
   // false: skip no work (direct rays for every vertex, day or night; every product computed). Tests and
   // benchmarks compare both settings: the results must be identical.
   bool shortcuts = true;

@@ -36,10 +36,7 @@ BodyProvider caching_provider(BodyProvider provider) {
 double random_bearing_offset_deg(std::chrono::sys_seconds minute_start_utc, int bearings) {
   const auto minute_index = static_cast<std::uint64_t>(
       std::chrono::floor<std::chrono::minutes>(minute_start_utc).time_since_epoch().count());
-  // Fractional part of n x golden ratio in 64-bit fixed point: exact and platform-independent.
-  const std::uint64_t weyl = minute_index * 0x9E3779B97F4A7C15ull;
-  const double fraction = static_cast<double>(weyl >> 11) * 0x1.0p-53;
-  return fraction * (360.0 / bearings);
+  return weyl_fraction(minute_index) * (360.0 / bearings);
 }
 
 std::vector<std::pair<double, double>> ProfileExposure::bearings(const profile::Orientation& orientation,
@@ -179,6 +176,17 @@ Result<ProfileExposure> ProfileExposure::create(profile::Profile profile, BodyPr
       pe.zones_read_.push_back(static_cast<std::uint16_t>(it - zone_names.begin()));
     }
   }
+  // Direct-beam tables for the periods whose direct factor depends on the sun's zenith alone.
+  if (options.direct_table_step_deg > 0) {
+    for (std::size_t i = 0; i < profile.periods.size(); ++i) {
+      PreparedPeriod& prepared = pe.periods_[i];
+      if (prepared.world_fixed_occluders || profile.periods[i].orientation.mode == profile::OrientationMode::fixed) continue;
+      const std::vector<std::uint8_t> mask =
+          options.shortcuts && prepared.any_fully_covered ? prepared.work_mask : std::vector<std::uint8_t>{};
+      for (const auto& [body, weight] : prepared.bodies)
+        prepared.direct_tables.push_back(pe.direct_table_for(body, profile.periods[i].orientation, mask, options.direct_table_step_deg));
+    }
+  }
   pe.zone_vertices_.assign(zone_names.size(), {});
   pe.zone_area_m2_.assign(zone_names.size(), 0.0);
   for (std::size_t v = 0; v < n; ++v) {
@@ -190,6 +198,33 @@ Result<ProfileExposure> ProfileExposure::create(profile::Profile profile, BodyPr
   pe.profile_ = std::move(profile);
   pe.options_ = std::move(options);
   return pe;
+}
+
+std::shared_ptr<DirectTable> ProfileExposure::direct_table_for(const std::shared_ptr<const PosedBody>& body,
+                                                               const profile::Orientation& orientation,
+                                                               const std::vector<std::uint8_t>& mask, double step_deg) {
+  using profile::OrientationMode;
+  std::vector<double> azimuths_deg{0.0};
+  double jitter_deg = 0;
+  if (orientation.mode == OrientationMode::back_to_sun) azimuths_deg = {180.0};
+  if (orientation.mode == OrientationMode::random) {
+    const int k = orientation.bearings;
+    azimuths_deg.clear();
+    for (int i = 0; i < k; ++i) azimuths_deg.push_back(i * (360.0 / k));
+    jitter_deg = 360.0 / k;
+  }
+  std::ostringstream key;
+  key << static_cast<const void*>(body.get()) << "|" << static_cast<int>(orientation.mode) << "|" << azimuths_deg.size() << "|"
+      << std::string(mask.begin(), mask.end());
+  auto& table = direct_tables_[key.str()];
+  if (!table) table = std::make_shared<DirectTable>(body, std::move(azimuths_deg), jitter_deg, step_deg, mask);
+  return table;
+}
+
+std::size_t ProfileExposure::direct_table_bytes() const {
+  std::size_t bytes = 0;
+  for (const auto& [key, table] : direct_tables_) bytes += table->bytes();
+  return bytes;
 }
 
 dose::DoseAccumulator ProfileExposure::new_accumulator() const {
@@ -264,22 +299,43 @@ MinuteOutcome ProfileExposure::add_minute(const MinuteInput& minute, std::span<d
   std::fill(combined_.direct_wm2.begin(), combined_.direct_wm2.end(), 0.0);
   std::fill(combined_.diffuse_wm2.begin(), combined_.diffuse_wm2.end(), 0.0);
   std::fill(combined_.reflected_wm2.begin(), combined_.reflected_wm2.end(), 0.0);
-  for (const auto& [body, posture_weight] : prepared.bodies) {
-    for (std::size_t b = 0; b < bearings_used.size(); ++b) {
-      const auto [bearing_deg, bearing_weight] = bearings_used[b];
-      const bool with_sky = !sky_once_per_posture || b == 0;
-      body->irradiance(minute.sun, bearing_deg, with_sky ? components : direct_only, mask, evaluated_);
+  const bool from_table = !prepared.direct_tables.empty() && components.direct_normal_wm2 > 0 && minute.sun.zenith_deg < 90;
+  if (from_table) {
+    // Direct beam by lookup; diffuse and reflected once per posture (any bearing: they are invariant).
+    sky::Components sky_only = components;
+    sky_only.direct_normal_wm2 = 0;
+    const bool sky_light = !options_.shortcuts || sky_only.diffuse_wm2 != 0 || sky_only.reflected_wm2 != 0;
+    for (std::size_t j = 0; j < prepared.bodies.size(); ++j) {
+      const auto& [body, posture_weight] = prepared.bodies[j];
+      outcome.irradiance_calls +=
+          prepared.direct_tables[j]->add(minute.sun.zenith_deg, posture_weight * components.direct_normal_wm2, combined_.direct_wm2);
+      ++outcome.table_lookups;
+      if (!sky_light) continue;
+      body->irradiance(minute.sun, 0.0, sky_only, mask, evaluated_);
       ++outcome.irradiance_calls;
-      const double w = posture_weight * bearing_weight;
-      if (!with_sky) {
-        for (std::size_t v = 0; v < n; ++v) combined_.direct_wm2[v] += w * evaluated_.direct_wm2[v];
-        continue;
-      }
-      const double w_sky = sky_once_per_posture ? posture_weight : w;
       for (std::size_t v = 0; v < n; ++v) {
-        combined_.direct_wm2[v] += w * evaluated_.direct_wm2[v];
-        combined_.diffuse_wm2[v] += w_sky * evaluated_.diffuse_wm2[v];
-        combined_.reflected_wm2[v] += w_sky * evaluated_.reflected_wm2[v];
+        combined_.diffuse_wm2[v] += posture_weight * evaluated_.diffuse_wm2[v];
+        combined_.reflected_wm2[v] += posture_weight * evaluated_.reflected_wm2[v];
+      }
+    }
+  } else {
+    for (const auto& [body, posture_weight] : prepared.bodies) {
+      for (std::size_t b = 0; b < bearings_used.size(); ++b) {
+        const auto [bearing_deg, bearing_weight] = bearings_used[b];
+        const bool with_sky = !sky_once_per_posture || b == 0;
+        body->irradiance(minute.sun, bearing_deg, with_sky ? components : direct_only, mask, evaluated_);
+        ++outcome.irradiance_calls;
+        const double w = posture_weight * bearing_weight;
+        if (!with_sky) {
+          for (std::size_t v = 0; v < n; ++v) combined_.direct_wm2[v] += w * evaluated_.direct_wm2[v];
+          continue;
+        }
+        const double w_sky = sky_once_per_posture ? posture_weight : w;
+        for (std::size_t v = 0; v < n; ++v) {
+          combined_.direct_wm2[v] += w * evaluated_.direct_wm2[v];
+          combined_.diffuse_wm2[v] += w_sky * evaluated_.diffuse_wm2[v];
+          combined_.reflected_wm2[v] += w_sky * evaluated_.reflected_wm2[v];
+        }
       }
     }
   }

@@ -16,6 +16,7 @@
 
 #include "engine/common/result.hpp"
 #include "engine/dose/accumulator.hpp"
+#include "engine/exposure/direct_table.hpp"
 #include "engine/exposure/posed_body.hpp"
 #include "engine/profile/profile.hpp"
 #include "engine/sky/components.hpp"
@@ -39,6 +40,10 @@ BodyProvider caching_provider(BodyProvider provider);
 // bearings over successive minutes and a resumed run draws the very same offsets.
 double random_bearing_offset_deg(std::chrono::sys_seconds minute_start_utc, int bearings);
 
+// The zenith step of the direct-beam tables that uvdosed and `uvdose expose` use unless told
+// otherwise (ExposureOptions itself defaults to exact ray casts). docs/performance.md gives its cost.
+inline constexpr double kDefaultDirectTableStepDeg = 0.5;
+
 struct ExposureOptions {
   std::vector<std::string> zones_read{};  // zones whose per-minute increments are reported; empty: all
   // Per-minute zone increments in MinuteOutcome (the daemon stores them); a caller that reads
@@ -48,6 +53,11 @@ struct ExposureOptions {
   // and K bearings when only bearing-invariant diffuse and reflected light is present.
   // Tests turn it off to check that the results agree.
   bool shortcuts = true;
+  // > 0: the direct beam of orientation modes random, facing_sun and back_to_sun comes from a
+  // DirectTable with nodes every `direct_table_step_deg` of sun zenith (per posture; not with
+  // world-fixed occluders, where the sun's azimuth matters). 0: K direct ray casts every minute.
+  // The cost of each step in accuracy is measured in docs/performance.md.
+  double direct_table_step_deg = 0;
 };
 
 struct MinuteInput {
@@ -65,7 +75,8 @@ struct MinuteOutcome {
   std::optional<std::size_t> period;  // index of the period in force (empty: indoors)
   bool dosed = false;                 // the minute was added to the accumulators
   double sunscreen_transmission = 1;  // in force this minute (1: none)
-  int irradiance_calls = 0;           // PosedBody::irradiance evaluations made
+  int irradiance_calls = 0;           // PosedBody::irradiance evaluations made (table fills included)
+  int table_lookups = 0;              // postures whose direct beam came from a DirectTable
   std::vector<ZoneIncrement> zone_increments;  // for the zones read, when dosed
 };
 
@@ -82,6 +93,9 @@ class ProfileExposure {
   // The body of the first period's first posture: the topology doses are laid out on.
   const PosedBody& reference_body() const { return *reference_body_; }
   const std::vector<std::uint16_t>& zones_read() const { return zones_read_; }
+
+  // Memory held by the filled nodes of this profile's direct-beam tables.
+  std::size_t direct_table_bytes() const;
 
   dose::DoseAccumulator new_accumulator() const;
   // A restored state fits this profile's bodies (same layout).
@@ -105,7 +119,13 @@ class ProfileExposure {
     std::vector<std::uint8_t> work_mask;            // per vertex: 0 when fully covered
     bool any_fully_covered = false;
     bool world_fixed_occluders = false;             // a parasol or wall: bearing matters for all light
+    std::vector<std::shared_ptr<DirectTable>> direct_tables;  // per body; empty: direct rays per minute
   };
+
+  // The table of one body, orientation and mask, shared by the periods that agree on all three.
+  std::shared_ptr<DirectTable> direct_table_for(const std::shared_ptr<const PosedBody>& body,
+                                                const profile::Orientation& orientation,
+                                                const std::vector<std::uint8_t>& mask, double step_deg);
 
   ProfileExposure() = default;
 
@@ -117,6 +137,7 @@ class ProfileExposure {
   std::vector<std::uint16_t> zones_read_;
   std::vector<std::vector<std::uint32_t>> zone_vertices_;
   std::vector<double> zone_area_m2_;
+  std::map<std::string, std::shared_ptr<DirectTable>> direct_tables_;  // by body, orientation, mask
   // Scratch buffers reused every minute (no allocation in the minute loop).
   VertexIrradiance evaluated_, combined_;
 };

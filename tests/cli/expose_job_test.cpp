@@ -95,9 +95,10 @@ TEST_F(ExposeJob, DailyAndTotalDosesAreThoseOfProfileExposureOnTheSameMinutes) {
   ASSERT_EQ(run_expose(options("out"), {analytic_provider(), {}}, out, err), 0) << err.str();
   write(dir_ / "out" / "summary.txt", out.str());
 
-  // By hand, the way the daemon will do it.
+  // By hand, the way the daemon does it (with the daemon's default direct-beam tables).
   auto pe = exposure::ProfileExposure::create(profile::load_profile((dir_ / "profile.toml").string()).value(),
-                                              analytic_provider())
+                                              analytic_provider(),
+                                              {.direct_table_step_deg = exposure::kDefaultDirectTableStepDeg})
                 .value();
   auto acc = pe.new_accumulator();
   for (const auto& m : minutes_) {

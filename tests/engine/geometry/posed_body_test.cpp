@@ -207,6 +207,33 @@ TEST(PosedBody, CacheHitIsIdenticalAndAChangedInputMisses) {
   fs::remove_all(dir);
 }
 
+TEST(PosedBody, WorldFixedBearingsAreRoundedSoScenesAndCacheFilesStayBounded) {
+  const fs::path dir = fs::temp_directory_path() / "uvdose_vf_bearing_step_test";
+  fs::remove_all(dir);
+  VisibilityOptions vo;
+  vo.cache_dir = dir.string();
+  vo.directions = 16;
+  vo.world_bearing_step_deg = 10;
+  Occluder parasol;
+  parasol.kind = Occluder::Kind::parasol;
+  parasol.distance_m = 0.3;
+  auto body = build(standing(), {parasol}, vo);
+  VertexIrradiance a, b;
+  body->irradiance({35, 120}, 41.0, components(1, 1, 1), nullptr, a);
+  body->irradiance({35, 120}, 38.7, components(1, 1, 1), nullptr, b);  // rounds to 40 as 41 does
+  EXPECT_EQ(a.direct_wm2, b.direct_wm2);
+  EXPECT_EQ(a.diffuse_wm2, b.diffuse_wm2);
+  // A sun-following orientation meets a new bearing every minute: 100 of them make at most
+  // 360 / 10 scenes, and as many cache files (plus bearing 0's).
+  for (int m = 0; m < 100; ++m) body->irradiance({35, 120}, m * 3.6 + 0.01, components(1, 1, 1), nullptr, a);
+  const auto files = std::distance(fs::directory_iterator(dir), fs::directory_iterator{});
+  EXPECT_LE(files, 36 + 1);
+  EXPECT_GE(files, 30);
+  vo.world_bearing_step_deg = -1;
+  EXPECT_FALSE(PosedBody::build(standing(), {parasol}, vo));
+  fs::remove_all(dir);
+}
+
 TEST(PosedBody, OneThreadEqualsTwoThreads) {
   VisibilityOptions one;
   one.threads = 1;

@@ -1,0 +1,72 @@
+// DirectTable: lazily filled zenith nodes of the azimuth-averaged direct-beam factor, each from
+// PosedBody::irradiance with a unit direct beam, and the linear interpolation between them.
+#include "engine/exposure/direct_table.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+
+namespace uvdose::exposure {
+
+double weyl_fraction(std::uint64_t n) {
+  const std::uint64_t weyl = n * 0x9E3779B97F4A7C15ull;
+  return static_cast<double>(weyl >> 11) * 0x1.0p-53;
+}
+
+DirectTable::DirectTable(std::shared_ptr<const PosedBody> body, std::vector<double> relative_azimuths_deg,
+                         double jitter_span_deg, double step_deg, std::vector<std::uint8_t> mask)
+    : body_(std::move(body)),
+      azimuths_deg_(std::move(relative_azimuths_deg)),
+      jitter_span_deg_(jitter_span_deg),
+      step_deg_(step_deg),
+      mask_(std::move(mask)) {
+  if (!body_) throw std::invalid_argument("DirectTable: no body");
+  if (azimuths_deg_.empty()) throw std::invalid_argument("DirectTable: no azimuths");
+  if (!(step_deg_ > 0 && step_deg_ <= 10)) throw std::invalid_argument("DirectTable: step_deg outside (0, 10]");
+  if (!mask_.empty() && mask_.size() != body_->mesh().vertex_count())
+    throw std::invalid_argument("DirectTable: mask size != vertex count");
+  nodes_.resize(static_cast<std::size_t>(std::ceil(90.0 / step_deg_)) + 1);
+}
+
+int DirectTable::ensure_node(std::size_t i) {
+  if (!nodes_[i].empty()) return 0;
+  // The node at or past the horizon is evaluated just above it: a sun at zenith 90 counts as set,
+  // yet the factor of a vertical face tends to n.s there, not to 0.
+  const double zenith_deg = std::min(static_cast<double>(i) * step_deg_, std::nextafter(90.0, 0.0));
+  const double offset_deg = jitter_span_deg_ > 0 ? weyl_fraction(i) * jitter_span_deg_ : 0.0;
+  sky::Components unit_beam;
+  unit_beam.direct_normal_wm2 = 1.0;
+  const std::size_t n = body_->mesh().vertex_count();
+  std::vector<double> sum(n, 0.0);
+  for (double psi : azimuths_deg_) {
+    // Bearing 0 with the sun at azimuth psi is the body seeing the sun at psi from its front.
+    body_->irradiance(SunGeometry{zenith_deg, psi + offset_deg}, 0.0, unit_beam, mask_.empty() ? nullptr : &mask_, scratch_);
+    for (std::size_t v = 0; v < n; ++v) sum[v] += scratch_.direct_wm2[v];
+  }
+  const double inv = 1.0 / static_cast<double>(azimuths_deg_.size());
+  nodes_[i].resize(n);
+  for (std::size_t v = 0; v < n; ++v) nodes_[i][v] = static_cast<float>(sum[v] * inv);
+  return static_cast<int>(azimuths_deg_.size());
+}
+
+int DirectTable::add(double zenith_deg, double scale, std::span<double> out) {
+  if (!(zenith_deg >= 0 && zenith_deg < 90)) throw std::invalid_argument("DirectTable::add: zenith outside [0, 90)");
+  if (out.size() != body_->mesh().vertex_count()) throw std::invalid_argument("DirectTable::add: out size != vertex count");
+  const double x = zenith_deg / step_deg_;
+  const auto i = std::min(static_cast<std::size_t>(x), nodes_.size() - 2);
+  const double f = x - static_cast<double>(i);
+  const int calls = ensure_node(i) + ensure_node(i + 1);
+  const std::vector<float>& a = nodes_[i];
+  const std::vector<float>& b = nodes_[i + 1];
+  const double wa = scale * (1.0 - f), wb = scale * f;
+  for (std::size_t v = 0; v < out.size(); ++v) out[v] += wa * a[v] + wb * b[v];
+  return calls;
+}
+
+std::size_t DirectTable::nodes_filled() const {
+  return static_cast<std::size_t>(std::count_if(nodes_.begin(), nodes_.end(), [](const auto& n) { return !n.empty(); }));
+}
+
+std::size_t DirectTable::bytes() const { return nodes_filled() * body_->mesh().vertex_count() * sizeof(float); }
+
+}  // namespace uvdose::exposure

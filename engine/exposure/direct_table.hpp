@@ -1,0 +1,53 @@
+// DirectTable: a posed body's direct-beam factor max(0, n.s) V(s) per vertex, averaged over a set
+// of body-relative sun azimuths and tabulated against the sun's zenith angle (filled lazily,
+// linear in between). It turns the K ray casts of a `random`, `facing_sun` or `back_to_sun` minute
+// into one lookup: those modes see the sun at body-relative azimuths that do not depend on the
+// sun's azimuth, so without world-fixed occluders the factor is a function of the zenith alone.
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <span>
+#include <vector>
+
+#include "engine/exposure/posed_body.hpp"
+
+namespace uvdose::exposure {
+
+// Fractional part of n x golden ratio, exact in 64-bit fixed point (platform-independent): the
+// offsets of successive n fill [0, 1) evenly.
+double weyl_fraction(std::uint64_t n);
+
+class DirectTable {
+ public:
+  // `relative_azimuths_deg`: where the sun is seen, degrees clockwise from the direction the body
+  // faces (facing_sun: {0}; back_to_sun: {180}; random: the K bearings k 360/K). With
+  // `jitter_span_deg` > 0 each node turns the whole set by its own offset in [0, span) (a Weyl
+  // sequence of the node index), as the exact mode turns it by minute. `mask` (empty: all) marks
+  // the vertices worth any work. `step_deg` in (0, 10].
+  DirectTable(std::shared_ptr<const PosedBody> body, std::vector<double> relative_azimuths_deg, double jitter_span_deg,
+              double step_deg, std::vector<std::uint8_t> mask);
+  DirectTable(const DirectTable&) = delete;
+  DirectTable& operator=(const DirectTable&) = delete;
+
+  // out[v] += scale * factor(v, zenith_deg) for every vertex (0 where masked); zenith in [0, 90).
+  // Returns the number of PosedBody::irradiance calls made to fill nodes (0 once they exist).
+  int add(double zenith_deg, double scale, std::span<double> out);
+
+  double step_deg() const { return step_deg_; }
+  std::size_t nodes_filled() const;
+  std::size_t bytes() const;  // memory held by the filled nodes
+
+ private:
+  int ensure_node(std::size_t i);
+
+  std::shared_ptr<const PosedBody> body_;
+  std::vector<double> azimuths_deg_;
+  double jitter_span_deg_;
+  double step_deg_;
+  std::vector<std::uint8_t> mask_;
+  std::vector<std::vector<float>> nodes_;  // by node index i (zenith i * step); empty until needed
+  VertexIrradiance scratch_;
+};
+
+}  // namespace uvdose::exposure
