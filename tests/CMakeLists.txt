@@ -27,6 +27,7 @@ add_executable(daemon_tests
 )
 target_link_libraries(daemon_tests PRIVATE uvdose_daemon GTest::gtest_main)
 gtest_discover_tests(daemon_tests DISCOVERY_TIMEOUT 60)
+add_test(NAME daemon.cmake_install COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/daemon/install_test.sh ${CMAKE_BINARY_DIR})
 add_test(NAME systemd.unit_verifies COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/daemon/systemd_verify_test.sh
          ${PROJECT_SOURCE_DIR}/systemd $<TARGET_FILE:uvdosed>)
 # Dose side of the exposure engine: sky components, profiles, dose accumulation, ProfileExposure
