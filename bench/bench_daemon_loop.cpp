@@ -103,12 +103,7 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "%s\n", store.message().c_str());
     return 1;
   }
-  exposure::MannequinBodySettings body;
-  body.resolution = config->engine.resolution;
-  body.height_m = config->engine.height_m;
-  body.build = config->engine.build;
-  body.visibility.directions = config->engine.directions;
-  body.visibility.threads = config->engine.threads;
+  exposure::MannequinBodySettings body = config::body_settings(*config);
   body.visibility.cache_dir = a.cache_dir;
   auto provider = exposure::mannequin_body_provider(body).value();
 

@@ -81,7 +81,8 @@ ChildRun run_child(const std::vector<std::string>& argv_strings, const std::stri
 
 struct Run {
   std::string profile, resolution;
-  int days;  // 365: the year file; 7: the July week
+  int days;                    // 365: the year file; 7: the July week
+  std::string table_step_deg;  // --direct-table-step ("0": K direct casts per minute); empty: the default
 };
 
 }  // namespace
@@ -109,24 +110,32 @@ int main(int argc, char** argv) {
   if (!std::filesystem::exists(week_csv)) write_year_csv(week_csv, july, 7);
 
   // The year with the office worker (fixed bearing, one posture at a time); a July week of it to
-  // show memory does not grow with the file; a July week of the heaviest profile (three postures x
-  // 16 bearings, 48 evaluations per outdoor minute), whose year would take far longer than a bench.
+  // show memory does not grow with the file; the heaviest profile (three postures x 16 random
+  // bearings): a July week and the year with the default direct-beam tables, and a July week
+  // with K direct casts every minute (its year would take hours at standard).
   const std::vector<Run> runs = {
-      {"config/profiles/office_lunch_break.toml", "standard", 7},
-      {"config/profiles/office_lunch_break.toml", "standard", 365},
-      {"config/profiles/construction_worker.toml", "coarse", 7},
+      {"config/profiles/office_lunch_break.toml", "standard", 7, ""},
+      {"config/profiles/office_lunch_break.toml", "standard", 365, ""},
+      {"config/profiles/construction_worker.toml", "coarse", 7, "0"},
+      {"config/profiles/construction_worker.toml", "standard", 7, "0"},
+      {"config/profiles/construction_worker.toml", "standard", 7, ""},
+      {"config/profiles/construction_worker.toml", "standard", 365, ""},
   };
-  std::printf("\n| profile | resolution | rows | outdoor minutes | exit | wall (s) | user (s) | sys (s) | ms per outdoor minute (wall) | peak RSS (MiB) |\n");
-  std::printf("|---|---|---:|---:|---:|---:|---:|---:|---:|---:|\n");
+  std::printf("\n| profile | resolution | direct table | rows | outdoor minutes | exit | wall (s) | user (s) | sys (s) | ms per outdoor minute (wall) | peak RSS (MiB) |\n");
+  std::printf("|---|---|---|---:|---:|---:|---:|---:|---:|---:|---:|\n");
   for (const auto& run : runs) {
     const auto out_dir = data / ("expose-" + std::filesystem::path(run.profile).stem().string() + "-" + run.resolution +
-                                 "-" + std::to_string(run.days) + "d");
+                                 "-" + std::to_string(run.days) + "d" + (run.table_step_deg.empty() ? "" : "-t" + run.table_step_deg));
     const auto& csv = run.days == 365 ? year_csv : week_csv;
     const std::string log = out_dir.string() + ".log";
-    const ChildRun r = run_child({uvdose, "expose", "--profile", run.profile, "--irradiance", csv.string(), "--station",
+    std::vector<std::string> args{uvdose, "expose", "--profile", run.profile, "--irradiance", csv.string(), "--station",
                                   "config/uvdosed.toml", "--out", out_dir.string(), "--resolution", run.resolution,
-                                  "--threads", "2", "--cache-dir", cache_dir, "--no-progress", "--no-render"},
-                                 log);
+                                  "--threads", "2", "--cache-dir", cache_dir, "--no-progress", "--no-render"};
+    if (!run.table_step_deg.empty()) {
+      args.push_back("--direct-table-step");
+      args.push_back(run.table_step_deg);
+    }
+    const ChildRun r = run_child(args, log);
     // The summary line of `uvdose expose`: "Records: N  outdoors: M min ...".
     long outdoors = 0;
     std::ifstream in(log);
@@ -134,8 +143,10 @@ int main(int argc, char** argv) {
       const auto at = line.find("outdoors: ");
       if (line.rfind("Records:", 0) == 0 && at != std::string::npos) outdoors = std::stol(line.substr(at + 10));
     }
-    std::printf("| %s | %s | %d | %ld | %d | %.1f | %.1f | %.1f | %.2f | %.1f |\n",
-                std::filesystem::path(run.profile).stem().c_str(), run.resolution.c_str(), run.days * 1440, outdoors,
+    std::printf("| %s | %s | %s | %d | %ld | %d | %.1f | %.1f | %.1f | %.2f | %.1f |\n",
+                std::filesystem::path(run.profile).stem().c_str(), run.resolution.c_str(),
+                run.table_step_deg == "0" ? "none" : (run.table_step_deg.empty() ? "0.5 deg (default)" : run.table_step_deg.c_str()),
+                run.days * 1440, outdoors,
                 r.exit_code, r.wall_s, r.user_s, r.system_s, outdoors ? 1e3 * r.wall_s / static_cast<double>(outdoors) : 0.0,
                 static_cast<double>(r.max_rss_kib) / 1024.0);
     std::fflush(stdout);

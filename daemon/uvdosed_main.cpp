@@ -98,15 +98,7 @@ int run(const Options& opt) {
     until = parsed->utc;
   }
 
-  exposure::MannequinBodySettings body;
-  body.resolution = config->engine.resolution;
-  body.height_m = config->engine.height_m;
-  body.build = config->engine.build;
-  body.visibility.directions = config->engine.directions;
-  body.visibility.threads = config->engine.threads;
-  body.visibility.cache_dir = config->engine.cache_dir.empty()
-                                  ? (std::filesystem::path(config->storage.database).parent_path() / "cache").string()
-                                  : config->engine.cache_dir;
+  const exposure::MannequinBodySettings body = config::body_settings(*config);
   auto provider = exposure::mannequin_body_provider(body);
   if (!provider) {
     spdlog::error("{}", provider.message());

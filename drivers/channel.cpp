@@ -51,4 +51,15 @@ ChannelReading ChannelEvaluator::evaluate(double raw, const std::string& raw_key
   return r;
 }
 
+void file_source(Reading& reading, ChannelReading evaluated, bool is_temperature, const TemperatureBand& band) {
+  if (!is_temperature) {
+    reading.channels.push_back(std::move(evaluated));
+    return;
+  }
+  if (evaluated.status == ChannelStatus::ok || evaluated.status == ChannelStatus::stale) {
+    reading.detector_temperature_c = evaluated.value;
+    reading.temperature_out_of_band = band.out_of_band(evaluated.value);
+  }
+}
+
 }  // namespace uvdose::drivers

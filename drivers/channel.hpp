@@ -81,4 +81,8 @@ struct InstrumentCommon {
   TemperatureBand temperature_band;  // applies when a temperature source is configured
 };
 
+// Files an evaluated source into `reading`: a UV channel, or the detector temperature (a usable
+// value sets the temperature and its band flag; a failed one leaves the temperature unknown).
+void file_source(Reading& reading, ChannelReading evaluated, bool is_temperature, const TemperatureBand& band);
+
 }  // namespace uvdose::drivers

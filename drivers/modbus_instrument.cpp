@@ -181,14 +181,7 @@ Reading ModbusInstrument::poll() {
       const double raw = decode_registers({words, static_cast<std::size_t>(count)}, source.type, source.order);
       cr = evaluators_[i].evaluate(raw, raw_key(words, count), reading.time, zenith, config_.common.ozone_du);
     }
-    if (is_temperature) {
-      if (cr.status == ChannelStatus::ok || cr.status == ChannelStatus::stale) {
-        reading.detector_temperature_c = cr.value;
-        reading.temperature_out_of_band = config_.common.temperature_band.out_of_band(cr.value);
-      }
-    } else {
-      reading.channels.push_back(std::move(cr));
-    }
+    file_source(reading, std::move(cr), is_temperature, config_.common.temperature_band);
   }
   return reading;
 }

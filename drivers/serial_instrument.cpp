@@ -139,14 +139,7 @@ Reading SerialInstrument::poll() {
     } else {
       cr = evaluators_[i].evaluate(*v, good->fields[source.field], reading.time, zenith, config_.common.ozone_du);
     }
-    if (i >= n_channels) {
-      if (cr.status == ChannelStatus::ok || cr.status == ChannelStatus::stale) {
-        reading.detector_temperature_c = cr.value;
-        reading.temperature_out_of_band = config_.common.temperature_band.out_of_band(cr.value);
-      }
-    } else {
-      reading.channels.push_back(std::move(cr));
-    }
+    file_source(reading, std::move(cr), i >= n_channels, config_.common.temperature_band);
   }
   return reading;
 }

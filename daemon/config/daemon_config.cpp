@@ -69,6 +69,7 @@ void parse_storage(TableReader r, StorageSettings& s, const std::string& file) {
   s.retention.minute_days = static_cast<int>(r.integer("retention_minute_days", s.retention.minute_days, 0, 36500));
   s.retention.outbox_days = static_cast<int>(r.integer("retention_outbox_days", s.retention.outbox_days, 0, 36500));
   s.busy_timeout_ms = static_cast<int>(r.integer("busy_timeout_ms", s.busy_timeout_ms, 0, 600000));
+  s.state_checkpoint_min = static_cast<int>(r.integer("state_checkpoint_min", s.state_checkpoint_min, 1, 1440));
   r.finish();
 }
 
@@ -225,6 +226,19 @@ Result<DaemonConfig> load_daemon_config(const std::string& path) {
     s << path << ":" << e.source().begin.line << ":" << e.source().begin.column << ": " << e.description();
     return make_error(s.str());
   }
+}
+
+exposure::MannequinBodySettings body_settings(const DaemonConfig& config) {
+  exposure::MannequinBodySettings body;
+  body.resolution = config.engine.resolution;
+  body.height_m = config.engine.height_m;
+  body.build = config.engine.build;
+  body.visibility.directions = config.engine.directions;
+  body.visibility.threads = config.engine.threads;
+  body.visibility.cache_dir = config.engine.cache_dir.empty()
+                                  ? (std::filesystem::path(config.storage.database).parent_path() / "cache").string()
+                                  : config.engine.cache_dir;
+  return body;
 }
 
 }  // namespace uvdose::config

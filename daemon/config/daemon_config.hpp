@@ -14,6 +14,7 @@
 #include "daemon/store/store.hpp"
 #include "drivers/instrument_config.hpp"
 #include "engine/common/result.hpp"
+#include "engine/exposure/mannequin_provider.hpp"
 #include "engine/exposure/profile_exposure.hpp"
 #include "engine/profile/profile.hpp"
 
@@ -78,6 +79,7 @@ struct StorageSettings {
   std::string database = "/var/lib/uvdose/uvdose.db";
   store::RetentionPolicy retention;
   int busy_timeout_ms = 5000;
+  int state_checkpoint_min = 10;  // minutes between stored engine states (a restart replays the rest)
 };
 
 struct DaemonConfig {
@@ -95,6 +97,10 @@ struct DaemonConfig {
 };
 
 Result<DaemonConfig> load_daemon_config(const std::string& path);
+
+// The built-in mannequin as [engine] describes it; the view-factor cache defaults to
+// <database dir>/cache.
+exposure::MannequinBodySettings body_settings(const DaemonConfig& config);
 Result<DaemonConfig> parse_daemon_config(const toml::table& root, const std::string& file);
 
 // A dose threshold in J/m2 for a skin type (unit med_fraction uses the type's MED).

@@ -142,6 +142,7 @@ Status MinuteLoop::initialize() {
     rt.accumulator = std::make_unique<dose::DoseAccumulator>(std::move(*restored));
     rt.local_day = it->second.local_day;
     rt.saved_additions = rt.accumulator->additions();
+    rt.saved_minute_utc_s = it->second.last_minute_utc_s;
   }
   replay_stored_minutes();
   if (last) backfill_missing(next_minute_);
@@ -447,7 +448,12 @@ void MinuteLoop::add_to_profiles(const store::MinuteRow& row, const sky::Compone
       if (window.size() > kRateWindowMinutes) window.pop_front();
       rt.last_total_jm2[z.zone] = total;
     }
-    if (rt.accumulator->additions() != rt.saved_additions) {
+    // A checkpoint every state_checkpoint_min minutes, not every minute: a state is the whole
+    // per-vertex sum (MBs at fine resolutions) while a restart replays the few stored minutes
+    // after the checkpoint through the same code, to the same bits.
+    const bool due = row.minute_utc_s - rt.saved_minute_utc_s >= 60LL * config_.storage.state_checkpoint_min;
+    if (due && rt.accumulator->additions() != rt.saved_additions) {
+      rt.saved_minute_utc_s = row.minute_utc_s;
       commit.states.push_back(store::StateRow{rt.ref.name, day, row.minute_utc_s, rt.accumulator->serialize()});
       rt.saved_additions = rt.accumulator->additions();
     }

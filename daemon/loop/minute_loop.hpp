@@ -4,6 +4,7 @@
 #pragma once
 
 #include <deque>
+#include <limits>
 #include <map>
 #include <memory>
 #include <set>
@@ -65,6 +66,7 @@ class MinuteLoop {
     std::shared_ptr<const geometry::Mesh> mesh;  // the body doses are laid out on (for maps)
     std::string local_day;
     std::uint64_t saved_additions = ~0ull;
+    std::int64_t saved_minute_utc_s = std::numeric_limits<std::int64_t>::min() / 2;  // last checkpoint's minute
     std::map<std::string, std::deque<double>> recent_increment_jm2;  // per zone, last minutes
     std::map<std::string, double> last_total_jm2;
     exposure::MinuteOutcome last_outcome;

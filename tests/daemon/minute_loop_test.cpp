@@ -7,6 +7,7 @@
 
 #include <filesystem>
 #include <fstream>
+#include <map>
 
 #include "daemon/config/daemon_config.hpp"
 #include "daemon/loop/minute_loop.hpp"
@@ -177,6 +178,36 @@ TEST_F(MinuteLoopTest, DeadInstrumentMinutesAreMissingAndShortGapsInterpolated) 
   EXPECT_EQ(count("SELECT count(*) FROM minute WHERE status = 'measured'"), 3);
   // Four interpolated minutes and one measured added to the dose kept across the reload.
   EXPECT_GT(snap->profiles.at(0).zones.at(0).total_jm2, dose_before);
+}
+
+TEST_F(MinuteLoopTest, StateIsCheckpointedEveryTenMinutesAndARestartReplaysTheRestToTheBit) {
+  const auto doses = [this] {
+    std::map<std::string, double> out;
+    auto s = store_->connection().prepare("SELECT zone, total_jm2, direct_jm2 FROM daily_dose ORDER BY zone");
+    while (s.step()) {
+      out[s.text(0) + ".total"] = s.real(1);
+      out[s.text(0) + ".direct"] = s.real(2);
+    }
+    return out;
+  };
+  start();
+  for (int i = 0; i < 23; ++i) minute();
+  // Dosed minutes 10:00 .. 10:22: checkpoints at 10:00, 10:10 and 10:20 only (state_checkpoint_min = 10).
+  EXPECT_EQ(count("SELECT last_minute_utc FROM engine_state"), 1718964000 + 20 * 60);
+  start();  // a restart: the checkpoint of 10:20, then 10:21 and 10:22 replayed from their stored rows
+  minute();
+  minute();
+  const auto resumed = doses();
+  ASSERT_FALSE(resumed.empty());
+
+  // The same 25 minutes without a restart, on a fresh database.
+  loop_.reset();
+  store_.reset();
+  for (const char* f : {"uvdose.db", "uvdose.db-wal", "uvdose.db-shm"}) fs::remove(dir_ / f);
+  clock_.set(UtcMillis(seconds(1718964000)));
+  start();
+  for (int i = 0; i < 25; ++i) minute();
+  EXPECT_EQ(doses(), resumed);
 }
 
 }  // namespace

@@ -7,16 +7,8 @@ outside the map.
 """
 import json
 import sys
-import types
 
-# As in pymodbus_server.py: pymodbus imports pyserial even for TCP; stand-ins when it is absent.
-for missing in ("serial", "serial_asyncio"):
-    try:
-        __import__(missing)
-    except ImportError:
-        stub = types.ModuleType(missing)
-        stub.create_serial_connection = None
-        sys.modules[missing] = stub
+import pymodbus_stubs  # noqa: F401  (before pymodbus: stand-ins for pyserial)
 
 from pymodbus.client import ModbusTcpClient
 from pymodbus.constants import Endian

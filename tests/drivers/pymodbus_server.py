@@ -8,18 +8,8 @@ then serves until stdin closes.
 import asyncio
 import json
 import sys
-import types
 
-# pymodbus 3.0.0rc1's server package imports pyserial and serial_asyncio at module level even
-# for TCP, and Debian installs python3-pymodbus without them (they are only recommended). TCP
-# serving never touches them, so empty modules stand in when they are absent.
-for missing in ("serial", "serial_asyncio"):
-    try:
-        __import__(missing)
-    except ImportError:
-        stub = types.ModuleType(missing)
-        stub.create_serial_connection = None
-        sys.modules[missing] = stub
+import pymodbus_stubs  # noqa: F401  (before pymodbus: stand-ins for pyserial)
 
 from pymodbus.constants import Endian
 from pymodbus.datastore import ModbusSequentialDataBlock, ModbusServerContext, ModbusSlaveContext
