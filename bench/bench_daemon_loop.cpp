@@ -53,6 +53,7 @@ struct Args {
   std::string cache_dir = "build/bench/vf-cache";
   std::string start = "2026-06-22T05:00:00Z";  // a Monday: 07:00 CEST, the work profiles are out
   int minutes = 240;
+  int warmup_minutes = 0;  // processed before the timed minutes, untimed
   int copies = 2;  // each configured profile this many times (2 x 5 = 10 profiles)
 };
 
@@ -73,9 +74,10 @@ int main(int argc, char** argv) {
     else if (k == "--cache-dir") a.cache_dir = v;
     else if (k == "--start") a.start = v;
     else if (k == "--minutes") a.minutes = std::stoi(v);
+    else if (k == "--warmup-minutes") a.warmup_minutes = std::stoi(v);
     else if (k == "--copies") a.copies = std::stoi(v);
     else {
-      std::fprintf(stderr, "usage: %s [--config F] [--resolution R] [--cache-dir D] [--start ISO] [--minutes N] [--copies C]\n", argv[0]);
+      std::fprintf(stderr, "usage: %s [--config F] [--resolution R] [--cache-dir D] [--start ISO] [--warmup-minutes W] [--minutes N] [--copies C]\n", argv[0]);
       return 2;
     }
   }
@@ -126,7 +128,9 @@ int main(int argc, char** argv) {
   for (const auto& ic : config->instruments) slot_s = std::min(slot_s, static_cast<int>(ic.poll_interval_s));
   std::vector<double> thread_ms, process_ms, wall_ms;
   long samples = 0, dosed_profile_minutes = 0;
-  for (int i = 0; i < a.minutes; ++i) {
+  // The first W minutes run untimed: the direct-beam tables fill as the sun passes new zeniths,
+  // so a day of warm-up shows the steady state of a daemon that has run for a while.
+  for (int i = 0; i < a.warmup_minutes + a.minutes; ++i) {
     const UtcMillis m = loop.resume_minute();
     // Step virtual time to each slot centre and give the poller thread time to poll: a jump over
     // a whole minute would make it skip the slots it missed, as a real overrun does.
@@ -140,6 +144,7 @@ int main(int argc, char** argv) {
     const double c0 = thread_cpu_s(), p0 = process_cpu_s();
     const auto w0 = steady_clock::now();
     loop.process_next_minute();
+    if (i < a.warmup_minutes) continue;
     wall_ms.push_back(duration<double, std::milli>(steady_clock::now() - w0).count());
     thread_ms.push_back((thread_cpu_s() - c0) * 1e3);
     process_ms.push_back((process_cpu_s() - p0) * 1e3);
@@ -150,9 +155,9 @@ int main(int argc, char** argv) {
   const auto snap = loop.snapshot();
   std::printf("## Daemon minute loop iteration\n\n");
   std::printf("config %s, %zu profiles, resolution %s, directions %d, engine threads %d; %d minutes from %s; "
-              "bodies built (or loaded from the cache) in %.1f s\n",
+              "bodies built (or loaded from the cache) in %.1f s; timed after %d untimed minutes\n",
               a.config.c_str(), config->profiles.size(), config->engine.resolution.c_str(), config->engine.directions,
-              config->engine.threads, a.minutes, a.start.c_str(), build_s);
+              config->engine.threads, a.minutes, a.start.c_str(), build_s, a.warmup_minutes);
   std::printf("samples per minute %.2f (of %d slots); profile-minutes outdoors %ld of %ld\n\n",
               static_cast<double>(samples) / a.minutes, 60 / slot_s, dosed_profile_minutes,
               static_cast<long>(a.minutes) * static_cast<long>(config->profiles.size()));

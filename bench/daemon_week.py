@@ -102,10 +102,12 @@ def run(uvdosed, days, copies, speed, start, resolution):
         minutes, missing, mean_samples = con.execute(
             "SELECT count(*), sum(status = 'missing'), avg(sample_count) FROM minute").fetchone()
         state_bytes = con.execute("SELECT sum(length(state)) FROM engine_state").fetchone()[0] or 0
+        # Bytes per table and index (SQLite's dbstat: the pages each b-tree holds).
+        tables = con.execute("SELECT name, sum(pgsize) FROM dbstat GROUP BY name ORDER BY 2 DESC").fetchall()
         con.close()
         final = os.path.getsize(db) + (os.path.getsize(str(db) + "-wal") if os.path.exists(str(db) + "-wal") else 0)
         return dict(profiles=n_profiles, days=days, samples=samples, wall=wall, peak=peak, minutes=minutes,
-                    missing=missing or 0, mean_samples=mean_samples or 0, final=final, state_bytes=state_bytes,
+                    missing=missing or 0, mean_samples=mean_samples or 0, final=final, state_bytes=state_bytes, tables=tables,
                     cmd=" ".join(cmd))
 
 
@@ -139,6 +141,11 @@ def main():
                   f"{(used - previous) * mib:.2f} |")
             previous = used
         print(f"\nfinal database after `PRAGMA wal_checkpoint(TRUNCATE)`: {r['final'] * mib:.2f} MiB\n")
+        print("| table or index | MiB | share |\n|---|---:|---:|")
+        total = sum(b for _, b in r["tables"]) or 1
+        for name, b in r["tables"][:8]:
+            print(f"| {name} | {b * mib:.2f} | {100 * b / total:.1f} % |")
+        print()
     sys.stdout.flush()
 
 

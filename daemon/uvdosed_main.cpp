@@ -144,12 +144,13 @@ int run(const Options& opt) {
   }
   daemon::StopSignal stop;
   loop.on_alert = [&](const store::AlertRow& a) {
-    events.post(a.time_utc_s, "alert", nlohmann::json{{"id", a.id}, {"rule", a.rule}, {"profile", a.profile},
+    if (server)
+      events.post(a.time_utc_s, "alert", nlohmann::json{{"id", a.id}, {"rule", a.rule}, {"profile", a.profile},
                                                       {"zone", a.zone}, {"message", a.message}}.dump());
   };
   loop.on_iteration = [&](const daemon::Snapshot& s) {
     notifier.watchdog();
-    if (s.minute) events.post(s.minute->minute_utc_s, "minute", http::minute_event_json(s));
+    if (s.minute && server) events.post(s.minute->minute_utc_s, "minute", http::minute_event_json(s));
     if (s.minute) {
       char status[200];
       std::snprintf(status, sizeof status, "minute %s UVI %.1f, %zu profile(s), %llu alert(s)",

@@ -6,8 +6,12 @@ namespace uvdose::http {
 void EventBroker::post(std::int64_t id, std::string type, std::string data) {
   {
     std::lock_guard lock(mutex_);
+    bytes_ += data.size();
     ring_.push_back(Event{next_sequence_++, id, std::move(type), std::move(data)});
-    while (ring_.size() > capacity_) ring_.pop_front();
+    while (ring_.size() > 1 && (ring_.size() > capacity_ || bytes_ > capacity_bytes_)) {
+      bytes_ -= ring_.front().data.size();
+      ring_.pop_front();
+    }
   }
   cv_.notify_all();
 }

@@ -21,7 +21,12 @@ struct Event {
 
 class EventBroker {
  public:
-  explicit EventBroker(std::size_t capacity = 2880) : capacity_(capacity) {}
+  // The ring keeps at most `capacity` events and `capacity_bytes` of their data: a minute event
+  // carries every profile's zone doses (tens of kB with 10 profiles), so a count alone let a
+  // day's events hold ~150 MiB. A client away for longer resumes from now and reads the minutes
+  // it missed from /api/v1/history.
+  explicit EventBroker(std::size_t capacity = 2880, std::size_t capacity_bytes = 8u << 20)
+      : capacity_(capacity), capacity_bytes_(capacity_bytes) {}
 
   void post(std::int64_t id, std::string type, std::string data);
   // Events with sequence > after_sequence; waits up to `wait` for one. Empty on timeout or shutdown.
@@ -35,7 +40,8 @@ class EventBroker {
   bool is_shut_down();
 
  private:
-  std::size_t capacity_;
+  std::size_t capacity_, capacity_bytes_;
+  std::size_t bytes_ = 0;  // data held by the ring
   std::mutex mutex_;
   std::condition_variable cv_;
   std::deque<Event> ring_;

@@ -204,6 +204,19 @@ TEST_F(HttpApiTest, MetricsFollowPrometheusNaming) {
     EXPECT_NE(r->body.find(name), std::string::npos) << name;
 }
 
+TEST(EventBroker, RingIsBoundedByBytesAsWellAsCount) {
+  EventBroker broker(2880, 10'000);
+  for (int i = 1; i <= 100; ++i) broker.post(60 * i, "minute", std::string(1000, 'x'));
+  const auto held = broker.next(0, std::chrono::milliseconds(0));
+  EXPECT_EQ(held.size(), 10u);  // 10 x 1000 bytes
+  EXPECT_EQ(held.front().id, 60 * 91);
+  EXPECT_EQ(broker.oldest_id(), 60 * 91);
+  // A client whose last event left the ring resumes from the oldest one still held.
+  EXPECT_EQ(broker.sequence_after_id(60 * 5), held.front().sequence - 1);
+  broker.post(60 * 101, "minute", std::string(50'000, 'y'));  // larger than the bound: kept alone
+  EXPECT_EQ(broker.next(0, std::chrono::milliseconds(0)).size(), 1u);
+}
+
 TEST_F(HttpApiTest, EventStreamResumesFromLastEventId) {
   events_.post(kT0 + 60, "minute", R"({"n":1})");
   events_.post(kT0 + 120, "minute", R"({"n":2})");
