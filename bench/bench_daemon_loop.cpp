@@ -92,7 +92,7 @@ int main(int argc, char** argv) {
   config->profiles.clear();
   for (int c = 0; c < a.copies; ++c)
     for (auto ref : originals) {
-      if (c > 0) ref.name += "_" + std::to_string(c + 1);
+      if (c > 0) ref.name.append("_").append(std::to_string(c + 1));
       config->profiles.push_back(std::move(ref));
     }
   const auto dir = std::filesystem::temp_directory_path() / ("uvdose-bench-loop-" + std::to_string(getpid()));

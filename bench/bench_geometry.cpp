@@ -128,7 +128,7 @@ int main(int argc, char** argv) {
     }
   });
   std::printf("\n| direct visibility, 1 core | rays | time (ms) | rays/s |\n|---|---:|---:|---:|\n");
-  std::printf("| direct_visibility (n.s culling, rtcOccluded1M coherent streams) | %zu | %.3f | %.3g |\n", rays, td * 1e3, rays / td);
+  std::printf("| direct_visibility (n.s culling, one rtcOccluded1 per ray) | %zu | %.3f | %.3g |\n", rays, td * 1e3, rays / td);
   std::printf("| plain rtcOccluded1 loop, same rays | %zu | %.3f | %.3g |\n", plain.size(), tp * 1e3, plain.size() / tp);
   std::printf("\n(%zu of the plain loop's rays blocked)\n", blocked);
   return 0;

@@ -25,12 +25,13 @@ def rss_kib(pid):
 
 
 def make_config(workdir, copies, resolution):
-    """config/uvdosed.toml with the database in workdir, no HTTP, absolute profile paths, each profile
+    """config/uvdosed.toml with the database in workdir, HTTP on a free port, absolute profile paths, each profile
     `copies` times under different names."""
     text = (REPO / "config/uvdosed.toml").read_text()
     text = text.replace('file = "profiles/', f'file = "{REPO}/config/profiles/')
     text = re.sub(r'^database = .*$', f'database = "{workdir}/uvdose.db"', text, flags=re.M)
-    text = text.replace("[http]\n", "[http]\nenabled = false\n")
+    # HTTP stays on (any free port, no clients): its event ring is part of the daemon's memory.
+    text = re.sub(r"(?m)^port = \d+", "port = 0", text)
     text = text.replace("[engine]\n", f'[engine]\ncache_dir = "{REPO}/build/bench/vf-cache"\n')
     if resolution:
         text = re.sub(r'^resolution = "[a-z]+"', f'resolution = "{resolution}"', text, flags=re.M)

@@ -1,6 +1,10 @@
 // ISO 8601 parsing and formatting through Howard Hinnant's date library.
 #include "engine/common/time.hpp"
 
+// GCC 12 at -O3 reports date::parse's seconds field `S` as maybe uninitialized inside
+// <chrono> once inlined here (a false positive: from_stream sets it before use on success).
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
 #include <date/date.h>
 
 #include <sstream>
@@ -47,3 +51,5 @@ std::string format_iso8601(UtcMillis utc, std::chrono::minutes offset) {
 }
 
 }  // namespace uvdose
+
+#pragma GCC diagnostic pop
