@@ -158,19 +158,11 @@ std::string escape_label(const std::string& v) {
 // Parses an ISO 8601 instant, or a plain date (its UTC midnight).
 std::optional<std::int64_t> parse_instant(const std::string& text) {
   if (auto p = parse_iso8601(text)) return duration_cast<seconds>(p->utc.time_since_epoch()).count();
-  std::istringstream in(text);
-  date::sys_days day;
-  in >> date::parse("%F", day);
-  if (!in.fail() && in.peek() == std::char_traits<char>::eof()) return duration_cast<seconds>(day.time_since_epoch()).count();
+  if (auto day = parse_iso_day(text)) return duration_cast<seconds>(day->time_since_epoch()).count();
   return std::nullopt;
 }
 
-bool valid_day(const std::string& text) {
-  std::istringstream in(text);
-  date::sys_days day;
-  in >> date::parse("%F", day);
-  return !in.fail() && in.peek() == std::char_traits<char>::eof() && text.size() == 10;
-}
+bool valid_day(const std::string& text) { return parse_iso_day(text).has_value(); }
 
 std::optional<long> parse_int(const std::string& text) {
   try {

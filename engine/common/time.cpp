@@ -50,6 +50,15 @@ std::string format_iso8601(UtcMillis utc, std::chrono::minutes offset) {
   return out + buf;
 }
 
+std::optional<std::chrono::sys_days> parse_iso_day(std::string_view text) {
+  if (text.size() != 10) return std::nullopt;
+  std::istringstream in{std::string(text)};
+  std::chrono::sys_days day;
+  in >> date::parse("%F", day);
+  if (in.fail() || in.peek() != std::char_traits<char>::eof()) return std::nullopt;
+  return day;
+}
+
 }  // namespace uvdose
 
 #pragma GCC diagnostic pop

@@ -3,6 +3,7 @@
 #pragma once
 
 #include <chrono>
+#include <optional>
 #include <string>
 #include <string_view>
 
@@ -20,6 +21,9 @@ struct ParsedInstant {
 // Parses "2003-10-17T12:30:30-07:00", "...Z", "...+0200", with optional fractional seconds;
 // a space may replace the T. A time without an offset is an error: it is ambiguous.
 Result<ParsedInstant> parse_iso8601(std::string_view text);
+
+// A calendar day "YYYY-MM-DD" (exactly that form), as the days since 1970-01-01; empty otherwise.
+std::optional<std::chrono::sys_days> parse_iso_day(std::string_view text);
 
 // "2003-10-17T12:30:30-07:00" (or Z for a zero offset); seconds rounded to whole.
 std::string format_iso8601(UtcMillis utc, std::chrono::minutes offset = std::chrono::minutes{0});

@@ -38,5 +38,16 @@ TEST(Time, FormatsInTheGivenOffset) {
   EXPECT_EQ(format_iso8601(a->utc, std::chrono::minutes(330)), "2003-10-18T01:00:30+05:30");
 }
 
+TEST(Time, ParsesExactlyACalendarDay) {
+  const auto d = parse_iso_day("2024-02-29");
+  ASSERT_TRUE(d);
+  EXPECT_EQ(d->time_since_epoch().count(), 19782);  // days since 1970-01-01
+  EXPECT_FALSE(parse_iso_day("2023-02-29"));         // not a leap year
+  EXPECT_FALSE(parse_iso_day("2024-2-29"));
+  EXPECT_FALSE(parse_iso_day("2024-02-29T00:00Z"));
+  EXPECT_FALSE(parse_iso_day("2024-13-01"));
+  EXPECT_FALSE(parse_iso_day(""));
+}
+
 }  // namespace
 }  // namespace uvdose
