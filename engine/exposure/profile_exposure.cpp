@@ -249,6 +249,70 @@ MinuteOutcome ProfileExposure::add_minute(const MinuteInput& minute, dose::DoseA
   return add_minute(minute, one);
 }
 
+// The direct beam of each posture from its table, and E_d F_sky + E_r F_gnd once per posture (at
+// any bearing: with nothing world-fixed they do not change when the body turns).
+void ProfileExposure::combine_with_tables(const SunGeometry& sun, const sky::Components& components,
+                                          const PreparedPeriod& prepared, const std::vector<std::uint8_t>* mask,
+                                          MinuteOutcome& outcome) {
+  const std::size_t n = combined_.direct_wm2.size();
+  sky::Components sky_only = components;
+  sky_only.direct_normal_wm2 = 0;
+  const bool sky_light = !options_.shortcuts || sky_only.diffuse_wm2 != 0 || sky_only.reflected_wm2 != 0;
+  for (std::size_t j = 0; j < prepared.bodies.size(); ++j) {
+    const auto& [body, posture_weight] = prepared.bodies[j];
+    outcome.irradiance_calls +=
+        prepared.direct_tables[j]->add(sun.zenith_deg, posture_weight * components.direct_normal_wm2, combined_.direct_wm2);
+    ++outcome.table_lookups;
+    if (!sky_light) continue;
+    body->irradiance(sun, 0.0, sky_only, mask, evaluated_);
+    ++outcome.irradiance_calls;
+    for (std::size_t v = 0; v < n; ++v) {
+      combined_.diffuse_wm2[v] += posture_weight * evaluated_.diffuse_wm2[v];
+      combined_.reflected_wm2[v] += posture_weight * evaluated_.reflected_wm2[v];
+    }
+  }
+}
+
+// Every posture at every bearing of the orientation mode, through PosedBody::irradiance.
+void ProfileExposure::combine_bearings(const MinuteInput& minute, const sky::Components& components,
+                                       const profile::Period& period, const PreparedPeriod& prepared,
+                                       const std::vector<std::uint8_t>* mask, MinuteOutcome& outcome) {
+  const std::size_t n = combined_.direct_wm2.size();
+  auto bearings_used = bearings(period.orientation, minute.sun, minute.minute_start_utc);
+  if (options_.shortcuts && components.direct_normal_wm2 == 0 && !prepared.world_fixed_occluders &&
+      bearings_used.size() > 1) {
+    // Isotropic sky and flat ground: diffuse and reflected irradiance do not change when the
+    // body turns about the vertical, so one bearing stands for all K.
+    bearings_used = {{bearings_used.front().first, 1.0}};
+  }
+  // Isotropic sky and flat ground: E_d F_sky and E_r F_gnd are the same at every bearing, so only
+  // the first bearing of a posture evaluates them (with the whole posture weight: the bearing
+  // weights sum to 1) and the other bearings cast direct rays only.
+  const bool sky_once_per_posture = options_.shortcuts && !prepared.world_fixed_occluders && bearings_used.size() > 1;
+  sky::Components direct_only = components;
+  direct_only.diffuse_wm2 = 0;
+  direct_only.reflected_wm2 = 0;
+  for (const auto& [body, posture_weight] : prepared.bodies) {
+    for (std::size_t b = 0; b < bearings_used.size(); ++b) {
+      const auto [bearing_deg, bearing_weight] = bearings_used[b];
+      const bool with_sky = !sky_once_per_posture || b == 0;
+      body->irradiance(minute.sun, bearing_deg, with_sky ? components : direct_only, mask, evaluated_);
+      ++outcome.irradiance_calls;
+      const double w = posture_weight * bearing_weight;
+      if (!with_sky) {
+        for (std::size_t v = 0; v < n; ++v) combined_.direct_wm2[v] += w * evaluated_.direct_wm2[v];
+        continue;
+      }
+      const double w_sky = sky_once_per_posture ? posture_weight : w;
+      for (std::size_t v = 0; v < n; ++v) {
+        combined_.direct_wm2[v] += w * evaluated_.direct_wm2[v];
+        combined_.diffuse_wm2[v] += w_sky * evaluated_.diffuse_wm2[v];
+        combined_.reflected_wm2[v] += w_sky * evaluated_.reflected_wm2[v];
+      }
+    }
+  }
+}
+
 MinuteOutcome ProfileExposure::add_minute(const MinuteInput& minute, std::span<dose::DoseAccumulator* const> accumulators) {
   MinuteOutcome outcome;
   outcome.period = profile_.active_period_index(minute.minute_start_utc);
@@ -278,67 +342,16 @@ MinuteOutcome ProfileExposure::add_minute(const MinuteInput& minute, std::span<d
     return outcome;
   }
 
-  auto bearings_used = bearings(period.orientation, minute.sun, minute.minute_start_utc);
-  if (options_.shortcuts && components.direct_normal_wm2 == 0 && !prepared.world_fixed_occluders &&
-      bearings_used.size() > 1) {
-    // Isotropic sky and flat ground: diffuse and reflected irradiance do not change when the
-    // body turns about the vertical, so one bearing stands for all K.
-    bearings_used = {{bearings_used.front().first, 1.0}};
-  }
   const std::vector<std::uint8_t>* mask =
       options_.shortcuts && prepared.any_fully_covered ? &prepared.work_mask : nullptr;
-
-  // Isotropic sky and flat ground: E_d F_sky and E_r F_gnd are the same at every bearing, so only
-  // the first bearing of a posture evaluates them (with the whole posture weight: the bearing
-  // weights sum to 1) and the other bearings cast direct rays only.
-  const bool sky_once_per_posture = options_.shortcuts && !prepared.world_fixed_occluders && bearings_used.size() > 1;
-  sky::Components direct_only = components;
-  direct_only.diffuse_wm2 = 0;
-  direct_only.reflected_wm2 = 0;
-
   std::fill(combined_.direct_wm2.begin(), combined_.direct_wm2.end(), 0.0);
   std::fill(combined_.diffuse_wm2.begin(), combined_.diffuse_wm2.end(), 0.0);
   std::fill(combined_.reflected_wm2.begin(), combined_.reflected_wm2.end(), 0.0);
-  const bool from_table = !prepared.direct_tables.empty() && components.direct_normal_wm2 > 0 && minute.sun.zenith_deg < 90;
-  if (from_table) {
-    // Direct beam by lookup; diffuse and reflected once per posture (any bearing: they are invariant).
-    sky::Components sky_only = components;
-    sky_only.direct_normal_wm2 = 0;
-    const bool sky_light = !options_.shortcuts || sky_only.diffuse_wm2 != 0 || sky_only.reflected_wm2 != 0;
-    for (std::size_t j = 0; j < prepared.bodies.size(); ++j) {
-      const auto& [body, posture_weight] = prepared.bodies[j];
-      outcome.irradiance_calls +=
-          prepared.direct_tables[j]->add(minute.sun.zenith_deg, posture_weight * components.direct_normal_wm2, combined_.direct_wm2);
-      ++outcome.table_lookups;
-      if (!sky_light) continue;
-      body->irradiance(minute.sun, 0.0, sky_only, mask, evaluated_);
-      ++outcome.irradiance_calls;
-      for (std::size_t v = 0; v < n; ++v) {
-        combined_.diffuse_wm2[v] += posture_weight * evaluated_.diffuse_wm2[v];
-        combined_.reflected_wm2[v] += posture_weight * evaluated_.reflected_wm2[v];
-      }
-    }
-  } else {
-    for (const auto& [body, posture_weight] : prepared.bodies) {
-      for (std::size_t b = 0; b < bearings_used.size(); ++b) {
-        const auto [bearing_deg, bearing_weight] = bearings_used[b];
-        const bool with_sky = !sky_once_per_posture || b == 0;
-        body->irradiance(minute.sun, bearing_deg, with_sky ? components : direct_only, mask, evaluated_);
-        ++outcome.irradiance_calls;
-        const double w = posture_weight * bearing_weight;
-        if (!with_sky) {
-          for (std::size_t v = 0; v < n; ++v) combined_.direct_wm2[v] += w * evaluated_.direct_wm2[v];
-          continue;
-        }
-        const double w_sky = sky_once_per_posture ? posture_weight : w;
-        for (std::size_t v = 0; v < n; ++v) {
-          combined_.direct_wm2[v] += w * evaluated_.direct_wm2[v];
-          combined_.diffuse_wm2[v] += w_sky * evaluated_.diffuse_wm2[v];
-          combined_.reflected_wm2[v] += w_sky * evaluated_.reflected_wm2[v];
-        }
-      }
-    }
-  }
+  if (!prepared.direct_tables.empty() && components.direct_normal_wm2 > 0 && minute.sun.zenith_deg < 90)
+    combine_with_tables(minute.sun, components, prepared, mask, outcome);
+  else
+    combine_bearings(minute, components, period, prepared, mask, outcome);
+
   // Protections: clothing per zone (1/UPF over the covered fraction), sunscreen where applied.
   const double ss = outcome.sunscreen_transmission;
   for (std::size_t v = 0; v < n; ++v) {

@@ -122,6 +122,12 @@ class ProfileExposure {
     std::vector<std::shared_ptr<DirectTable>> direct_tables;  // per body; empty: direct rays per minute
   };
 
+  // The minute's per-vertex irradiance of the period's posture mix into combined_ (see the .cpp).
+  void combine_with_tables(const SunGeometry& sun, const sky::Components& components, const PreparedPeriod& prepared,
+                           const std::vector<std::uint8_t>* mask, MinuteOutcome& outcome);
+  void combine_bearings(const MinuteInput& minute, const sky::Components& components, const profile::Period& period,
+                        const PreparedPeriod& prepared, const std::vector<std::uint8_t>* mask, MinuteOutcome& outcome);
+
   // The table of one body, orientation and mask, shared by the periods that agree on all three.
   std::shared_ptr<DirectTable> direct_table_for(const std::shared_ptr<const PosedBody>& body,
                                                 const profile::Orientation& orientation,
