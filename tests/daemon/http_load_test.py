@@ -18,6 +18,7 @@ import threading
 import time
 
 sys.path.insert(0, os.path.dirname(__file__))
+import daemon_harness  # noqa: E402
 import web_harness  # noqa: E402
 
 START = "2024-06-21T07:00:00Z"  # 09:00 local: every profile's dose grows, so every map changes
@@ -206,11 +207,11 @@ def main():
         assert rc == 0, "uvdosed exit %d:\n%s" % (rc, daemon.log_text()[-3000:])
 
         # The archive: every minute from before the load to its end, once, and none missing.
-        first = web_harness.db_rows_ro(daemon.db_path, "SELECT min(minute_utc) FROM minute")[0][0]
-        last = web_harness.db_rows_ro(daemon.db_path, "SELECT max(minute_utc) FROM minute")[0][0]
-        n, distinct = web_harness.db_rows_ro(daemon.db_path, "SELECT count(*), count(DISTINCT minute_utc) FROM minute")[0]
-        missing = web_harness.db_rows_ro(daemon.db_path, "SELECT count(*) FROM minute WHERE status = 'missing'")[0][0]
-        samples = sorted(r[0] for r in web_harness.db_rows_ro(daemon.db_path, "SELECT sample_count FROM minute"))
+        first = daemon_harness.db_rows(daemon.db_path, "SELECT min(minute_utc) FROM minute")[0][0]
+        last = daemon_harness.db_rows(daemon.db_path, "SELECT max(minute_utc) FROM minute")[0][0]
+        n, distinct = daemon_harness.db_rows(daemon.db_path, "SELECT count(*), count(DISTINCT minute_utc) FROM minute")[0]
+        missing = daemon_harness.db_rows(daemon.db_path, "SELECT count(*) FROM minute WHERE status = 'missing'")[0][0]
+        samples = sorted(r[0] for r in daemon_harness.db_rows(daemon.db_path, "SELECT sample_count FROM minute"))
 
     all_latency = sorted(x for v in results.latency.values() for x in v)
     requests = len(all_latency)

@@ -5,7 +5,6 @@ import http.client
 import json
 import os
 import re
-import sqlite3
 import subprocess
 import time
 
@@ -100,12 +99,3 @@ class Daemon:
                 self.proc.wait()
         self.log.close()
         return self.proc.returncode
-
-
-def db_rows_ro(db_path, sql, args=()):
-    """Rows of a query on a read-only connection (the daemon may still hold the database)."""
-    con = sqlite3.connect("file:%s?mode=ro" % db_path, uri=True)
-    try:
-        return con.execute(sql, args).fetchall()
-    finally:
-        con.close()
