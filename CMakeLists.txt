@@ -1,5 +1,5 @@
 # uvdose: station UV measurements -> UV dose on each part of a 3D human body.
-# Top-level build: libraries engine/ and drivers/, programs in daemon/, tests/ and bench/.
+# Top-level build: libraries common/, engine/ and drivers/, programs in daemon/, tests/ and bench/.
 cmake_minimum_required(VERSION 3.25)
 project(uvdose VERSION 0.1.0 LANGUAGES C CXX)
 
@@ -28,6 +28,7 @@ find_package(CLI11 REQUIRED)
 find_package(date REQUIRED)
 find_package(tomlplusplus REQUIRED)
 
+add_subdirectory(common)
 add_subdirectory(engine)
 add_subdirectory(drivers)
 add_subdirectory(daemon)

@@ -17,7 +17,7 @@
 #include <vector>
 
 #include "drivers/sim/uv_model.hpp"
-#include "engine/common/time.hpp"
+#include "common/time.hpp"
 
 extern char** environ;
 

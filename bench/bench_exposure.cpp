@@ -16,7 +16,7 @@
 #include <date/date.h>
 
 #include "drivers/sim/uv_model.hpp"
-#include "engine/common/time.hpp"
+#include "common/time.hpp"
 #include "engine/exposure/mannequin_provider.hpp"
 #include "engine/exposure/profile_exposure.hpp"
 #include "engine/profile/profile.hpp"

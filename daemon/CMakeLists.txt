@@ -7,21 +7,26 @@ pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
 # The daemon's parts (configuration, storage, alerts, process plumbing), shared by both programs.
 add_library(uvdose_daemon STATIC
   config/station_config.cpp
-  config/toml_reader.cpp
   store/sqlite.cpp
   store/store.cpp
   alerts/program_runner.cpp
   alerts/webhook.cpp
   alerts/outbox_worker.cpp
+  alerts/alert_rules.cpp
   process/instance_lock.cpp
   process/systemd_notify.cpp
   config/daemon_config.cpp
   loop/clock_wait.cpp
   loop/instrument_poller.cpp
   loop/minute_loop.cpp
+  loop/recovery.cpp
+  loop/snapshot.cpp
+  http/api_json.cpp
+  http/api_routes.cpp
   http/event_broker.cpp
   http/http_server.cpp
   http/map_renderer.cpp
+  http/metrics_text.cpp
 )
 target_include_directories(uvdose_daemon PUBLIC ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/generated)
 target_link_libraries(uvdose_daemon PUBLIC uvdose_engine uvdose_drivers tomlplusplus::tomlplusplus SQLite::SQLite3

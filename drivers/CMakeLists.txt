@@ -13,6 +13,7 @@ add_library(uvdose_drivers
   serial_port.cpp
   serial_instrument.cpp
   instrument_config.cpp
+  instrument_factory.cpp
   sim/uv_model.cpp
   sim/faults.cpp
   sim/station.cpp

@@ -7,7 +7,7 @@
 #include <vector>
 
 #include "drivers/reading.hpp"
-#include "engine/common/result.hpp"
+#include "common/result.hpp"
 
 namespace uvdose::drivers {
 

@@ -5,7 +5,7 @@
 #include <atomic>
 #include <chrono>
 
-#include "engine/common/time.hpp"
+#include "common/time.hpp"
 
 namespace uvdose::drivers {
 

@@ -1,5 +1,5 @@
-// The [[instrument]] tables of a uvdosed TOML configuration, and the factory that turns one
-// into a running Instrument. Errors name the file, the line and the key; unknown keys are errors.
+// The [[instrument]] tables of a uvdosed TOML configuration (drivers/instrument_factory.hpp turns
+// one into a running Instrument). Errors name the file, the line and the key; unknown keys are errors.
 #pragma once
 
 #include <memory>
@@ -15,24 +15,17 @@
 #include "drivers/reading.hpp"
 #include "drivers/serial_instrument.hpp"
 #include "drivers/sim/uv_model.hpp"
-#include "engine/common/result.hpp"
+#include "common/result.hpp"
 
 namespace uvdose::drivers {
 
 enum class DriverKind { modbus_tcp, modbus_rtu, serial, simulated };
 std::string_view to_string(DriverKind kind);  // "modbus-tcp", "modbus-rtu", "serial", "simulated"
 
-// Where the station stands: the sun for calibration tables, and the simulated station's site.
-struct StationSite {
-  double latitude_deg = 0;
-  double longitude_deg = 0;
-  double elevation_m = 0;
-};
-
 // driver = "simulated": the built-in station served in-process over loopback Modbus TCP.
 struct SimulatedSettings {
   sim::UvModelConfig model;
-  bool site_given = false;  // latitude/longitude set in the table; otherwise from StationSite
+  bool site_given = false;  // latitude/longitude set in the table; otherwise the station's observer
   std::string faults;       // --faults syntax, e.g. "no_response:0.05"
 };
 
@@ -55,11 +48,5 @@ struct InstrumentConfig {
 Result<std::vector<InstrumentConfig>> parse_instruments(const toml::table& root, const std::string& file);
 // Parses `path` and returns its instruments.
 Result<std::vector<InstrumentConfig>> load_instruments(const std::string& path);
-
-// Opens nothing yet: connections are made at the first poll (the simulated driver starts its
-// server here). `site` is needed by calibration tables and by the simulated driver unless its
-// table gives latitude_deg and longitude_deg.
-Result<std::unique_ptr<Instrument>> make_instrument(const InstrumentConfig& config, Clock& clock,
-                                                    const std::optional<StationSite>& site = std::nullopt);
 
 }  // namespace uvdose::drivers

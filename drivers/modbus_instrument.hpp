@@ -12,6 +12,7 @@
 #include "drivers/clock.hpp"
 #include "drivers/reading.hpp"
 #include "drivers/register_map.hpp"
+#include "drivers/serial_port.hpp"  // SerialLineSettings
 
 struct _modbus;  // libmodbus's modbus_t
 
@@ -20,14 +21,6 @@ namespace uvdose::drivers {
 struct ModbusTcpTransport {
   std::string host = "127.0.0.1";
   int port = 502;
-};
-
-struct SerialLineSettings {
-  std::string device;  // e.g. /dev/ttyUSB0 or a /dev/serial/by-id/ link
-  int baud = 9600;
-  char parity = 'N';   // 'N', 'E' or 'O'
-  int data_bits = 8;
-  int stop_bits = 1;
 };
 
 struct ModbusRtuTransport {

@@ -7,7 +7,7 @@
 #include <string_view>
 #include <vector>
 
-#include "engine/common/time.hpp"
+#include "common/time.hpp"
 
 namespace uvdose::drivers {
 

@@ -10,7 +10,6 @@
 #include "drivers/channel.hpp"
 #include "drivers/clock.hpp"
 #include "drivers/line_protocol.hpp"
-#include "drivers/modbus_instrument.hpp"  // SerialLineSettings
 #include "drivers/reading.hpp"
 #include "drivers/serial_port.hpp"
 

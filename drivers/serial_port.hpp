@@ -8,10 +8,18 @@
 #include <string>
 #include <string_view>
 
-#include "drivers/modbus_instrument.hpp"  // SerialLineSettings
-#include "engine/common/result.hpp"
+#include "common/result.hpp"
 
 namespace uvdose::drivers {
+
+// The settings of one serial line (RTU Modbus or a logger's text protocol).
+struct SerialLineSettings {
+  std::string device;  // e.g. /dev/ttyUSB0 or a /dev/serial/by-id/ link
+  int baud = 9600;
+  char parity = 'N';   // 'N', 'E' or 'O'
+  int data_bits = 8;
+  int stop_bits = 1;
+};
 
 class SerialPort {
  public:

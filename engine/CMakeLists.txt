@@ -1,11 +1,10 @@
 # engine: pure computation (solar position, irradiance components, meshes, visibility, dose).
 add_library(uvdose_engine
-  common/time.cpp
   solar/spa.cpp
   solar/delta_t.cpp
 )
 target_include_directories(uvdose_engine PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(uvdose_engine PUBLIC date::date date::date-tz Threads::Threads)
+target_link_libraries(uvdose_engine PUBLIC uvdose_common date::date date::date-tz Threads::Threads)
 
 # Dose side of the exposure engine: irradiance components from measurements, activity profiles
 # (TOML), dose accumulation and its state, and the per-minute profile step.
@@ -16,6 +15,7 @@ target_sources(uvdose_engine PRIVATE
   exposure/profile_exposure.cpp
   exposure/direct_table.cpp
   exposure/mannequin_provider.cpp
+  pipeline/minute_pipeline.cpp
 )
 target_link_libraries(uvdose_engine PUBLIC tomlplusplus::tomlplusplus)
 # Geometry side of the exposure engine (issue 3): mesh files, the mannequin, Embree scenes and
@@ -35,7 +35,7 @@ add_library(uvdose_geometry
   exposure/posed_body.cpp
 )
 target_include_directories(uvdose_geometry PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(uvdose_geometry PUBLIC spdlog::spdlog fmt::fmt Threads::Threads embree PRIVATE assimp::assimp PNG::PNG)
+target_link_libraries(uvdose_geometry PUBLIC uvdose_common spdlog::spdlog fmt::fmt Threads::Threads embree PRIVATE assimp::assimp PNG::PNG)
 target_link_libraries(uvdose_engine PUBLIC uvdose_geometry)
 # Renders (issue 3, item 9): colour maps, a 5x7 bitmap font, PNG through libpng, Embree
 # orthographic views with a colour bar, and PLY with vertex colours.

@@ -3,27 +3,31 @@ find_package(GTest REQUIRED)
 include(GoogleTest)
 
 add_executable(engine_tests
-  engine/solar_spa_test.cpp
-  engine/solar_reference_test.cpp
-  engine/solar_extremes_test.cpp
-  engine/time_test.cpp
+  engine/solar/spa_test.cpp
+  engine/solar/spa_reference_test.cpp
+  engine/solar/spa_extremes_test.cpp
+  engine/solar/delta_t_test.cpp
+  common/time_test.cpp
+  common/toml_reader_test.cpp
 )
 target_link_libraries(engine_tests PRIVATE uvdose_engine GTest::gtest_main)
 target_compile_definitions(engine_tests PRIVATE UVDOSE_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data")
 gtest_discover_tests(engine_tests DISCOVERY_TIMEOUT 60)
 
-add_test(NAME cli.sun COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/sun_cli_test.sh $<TARGET_FILE:uvdose>
+add_test(NAME cli.sun COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/daemon/cli/sun_cli_test.sh $<TARGET_FILE:uvdose>
          ${PROJECT_SOURCE_DIR})
-add_test(NAME cli.uvdosed_version COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/uvdosed_version_test.sh
+add_test(NAME cli.uvdosed_version COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/daemon/cli/uvdosed_version_test.sh
          $<TARGET_FILE:uvdosed>)
 
 # --- daemon: storage, alerts delivery, process plumbing ---
 add_executable(daemon_tests
-  daemon/store_test.cpp
-  daemon/alerts_delivery_test.cpp
-  daemon/process_test.cpp
-  daemon/http_api_test.cpp
-  daemon/minute_loop_test.cpp
+  daemon/store/store_test.cpp
+  daemon/store/sqlite_test.cpp
+  daemon/alerts/delivery_test.cpp
+  daemon/process/process_test.cpp
+  daemon/http/http_api_test.cpp
+  daemon/http/event_broker_test.cpp
+  daemon/loop/minute_loop_test.cpp
 )
 target_link_libraries(daemon_tests PRIVATE uvdose_daemon GTest::gtest_main)
 gtest_discover_tests(daemon_tests DISCOVERY_TIMEOUT 60)
@@ -33,28 +37,31 @@ add_test(NAME systemd.unit_verifies COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/daemon/s
 # Dose side of the exposure engine: sky components, profiles, dose accumulation, ProfileExposure
 # (against an analytic test double of PosedBody), and the `uvdose expose` job.
 add_executable(dose_tests
-  engine/sky_derive_test.cpp
-  engine/profile_test.cpp
-  engine/dose_accumulator_test.cpp
-  engine/profile_exposure_test.cpp
-  engine/direct_table_test.cpp
-  cli/expose_job_test.cpp
+  engine/sky/derive_test.cpp
+  engine/profile/profile_test.cpp
+  engine/dose/accumulator_test.cpp
+  engine/exposure/profile_exposure_test.cpp
+  engine/exposure/direct_table_test.cpp
+  engine/pipeline/minute_pipeline_test.cpp
+  daemon/cli/expose_job_test.cpp
 )
 target_link_libraries(dose_tests PRIVATE uvdose_engine uvdose_cli GTest::gtest_main)
 target_compile_definitions(dose_tests PRIVATE UVDOSE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 gtest_discover_tests(dose_tests DISCOVERY_TIMEOUT 60)
 # Geometry side of issue 3: meshes, mannequin, Embree visibility, PosedBody, renders.
 add_executable(geometry_tests
-  engine/geometry/visibility_test.cpp
+  engine/visibility/visibility_test.cpp
+  engine/visibility/view_factor_cache_test.cpp
+  engine/visibility/occluders_test.cpp
   engine/geometry/mesh_io_test.cpp
   engine/geometry/mannequin_test.cpp
-  engine/geometry/posed_body_test.cpp
+  engine/exposure/posed_body_test.cpp
 )
 target_include_directories(geometry_tests PRIVATE ${PROJECT_SOURCE_DIR})
 target_link_libraries(geometry_tests PRIVATE uvdose_engine GTest::gtest_main)
 target_compile_definitions(geometry_tests PRIVATE UVDOSE_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data")
 gtest_discover_tests(geometry_tests DISCOVERY_TIMEOUT 60)
-add_test(NAME cli.geometry COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/geometry_cli_test.sh $<TARGET_FILE:uvdose>)
+add_test(NAME cli.geometry COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/daemon/cli/geometry_cli_test.sh $<TARGET_FILE:uvdose>)
 # Instrument drivers and the simulated station (issue 4): real loopback TCP and ptys, pymodbus
 # through /usr/bin/python3 as the independent Modbus peer, and the two commands as processes.
 find_package(nlohmann_json 3 REQUIRED)
@@ -62,10 +69,11 @@ add_executable(drivers_tests
   drivers/register_map_test.cpp
   drivers/line_protocol_test.cpp
   drivers/calibration_test.cpp
-  drivers/config_test.cpp
-  drivers/uv_model_test.cpp
+  drivers/instrument_config_test.cpp
+  drivers/sim/uv_model_test.cpp
   drivers/instrument_fault_test.cpp
   drivers/pymodbus_interop_test.cpp
+  drivers/serial_port_test.cpp
 )
 target_include_directories(drivers_tests PRIVATE ${PROJECT_SOURCE_DIR})
 target_link_libraries(drivers_tests PRIVATE uvdose_drivers nlohmann_json::nlohmann_json GTest::gtest_main)
@@ -79,23 +87,26 @@ add_test(NAME daemon.e2e_day COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR
          $<TARGET_FILE:uvdosed> $<TARGET_FILE:uvdose>)
 add_test(NAME daemon.kill9_restart COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/daemon/daemon_kill_test.py
          $<TARGET_FILE:uvdosed>)
-set_tests_properties(daemon.e2e_day daemon.kill9_restart PROPERTIES TIMEOUT 900)
+# One minute pipeline: daemon and expose agree per profile and local day, across zones and DST.
+add_test(NAME daemon.pipeline_equality COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/daemon/pipeline_equality_test.py
+         $<TARGET_FILE:uvdosed> $<TARGET_FILE:uvdose>)
+set_tests_properties(daemon.e2e_day daemon.kill9_restart daemon.pipeline_equality PROPERTIES TIMEOUT 900)
 # Renders (issue 3, item 9): colour maps, font, PNG, Embree views, PLY colours, `uvdose expose` pictures.
 # One rendered PNG per map is kept in ${CMAKE_BINARY_DIR}/artefacts to be looked at.
 find_package(assimp REQUIRED)
 add_executable(render_tests
-  engine/render_test.cpp
-  cli/expose_render_test.cpp
+  engine/render/render_test.cpp
+  daemon/cli/expose_render_test.cpp
 )
 target_include_directories(render_tests PRIVATE ${PROJECT_SOURCE_DIR})
 target_link_libraries(render_tests PRIVATE uvdose_engine uvdose_cli assimp::assimp GTest::gtest_main)
 target_compile_definitions(render_tests PRIVATE UVDOSE_ARTEFACT_DIR="${CMAKE_BINARY_DIR}/artefacts")
 gtest_discover_tests(render_tests DISCOVERY_TIMEOUT 60)
-add_test(NAME cli.expose_render COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/expose_render_cli_test.sh $<TARGET_FILE:uvdose>)
+add_test(NAME cli.expose_render COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/daemon/cli/expose_render_cli_test.sh $<TARGET_FILE:uvdose>)
 # One topology for all mannequin postures (branch topology): the skinning unit tests, and
 # `uvdose expose` over every shipped profile.
 target_sources(geometry_tests PRIVATE engine/geometry/skinning_test.cpp)
-add_test(NAME cli.expose_profiles COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/expose_profiles_test.sh $<TARGET_FILE:uvdose>
+add_test(NAME cli.expose_profiles COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/daemon/cli/expose_profiles_test.sh $<TARGET_FILE:uvdose>
          ${PROJECT_SOURCE_DIR})
 add_test(NAME daemon.process_signals_and_faults COMMAND /usr/bin/python3
          ${CMAKE_CURRENT_SOURCE_DIR}/daemon/daemon_process_test.py $<TARGET_FILE:uvdosed> $<TARGET_FILE:uvdose>)

@@ -7,7 +7,7 @@
 #include <string>
 #include <vector>
 
-#include "engine/common/result.hpp"
+#include "common/result.hpp"
 
 namespace uvdose::alerts {
 

@@ -4,7 +4,7 @@
 #include <chrono>
 #include <string>
 
-#include "engine/common/result.hpp"
+#include "common/result.hpp"
 
 namespace uvdose::alerts {
 

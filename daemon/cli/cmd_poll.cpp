@@ -15,7 +15,7 @@
 #include "daemon/cli/commands.hpp"
 #include "daemon/config/station_config.hpp"
 #include "drivers/clock.hpp"
-#include "drivers/instrument_config.hpp"
+#include "drivers/instrument_factory.hpp"
 
 namespace uvdose::cli {
 namespace {
@@ -78,13 +78,13 @@ int run_poll(const PollOptions& opt) {
     std::cerr << "uvdose poll: " << configs.message() << "\n";
     return 1;
   }
-  const drivers::StationSite site{station->latitude_deg, station->longitude_deg, station->elevation_m};
+  const drivers::StationSun sun = config::station_sun(*station);
   drivers::SystemClock clock;
   std::vector<std::unique_ptr<drivers::Instrument>> instruments;
   double interval_s = opt.interval_s.value_or(0);
   for (const auto& ic : *configs) {
     if (!opt.instrument.empty() && ic.name != opt.instrument) continue;
-    auto inst = drivers::make_instrument(ic, clock, site);
+    auto inst = drivers::make_instrument(ic, clock, sun);
     if (!inst) {
       std::cerr << "uvdose poll: " << inst.message() << "\n";
       return 1;

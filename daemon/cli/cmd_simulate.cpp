@@ -13,7 +13,7 @@
 #include "drivers/clock.hpp"
 #include "drivers/sim/servers.hpp"
 #include "drivers/sim/station.hpp"
-#include "engine/common/time.hpp"
+#include "common/time.hpp"
 
 namespace uvdose::cli {
 namespace {
@@ -47,13 +47,11 @@ int run_simulate(const SimulateOptions& opt) {
   if (!opt.config_path.empty()) {
     auto station = config::load_station(opt.config_path);
     if (!station) return fail(station.message());
-    model.latitude_deg = station->latitude_deg;
-    model.longitude_deg = station->longitude_deg;
-    model.elevation_m = station->elevation_m;
+    model.site = config::station_observer(*station);
   }
-  if (opt.latitude_deg) model.latitude_deg = *opt.latitude_deg;
-  if (opt.longitude_deg) model.longitude_deg = *opt.longitude_deg;
-  if (opt.elevation_m) model.elevation_m = *opt.elevation_m;
+  if (opt.latitude_deg) model.site.latitude_deg = *opt.latitude_deg;
+  if (opt.longitude_deg) model.site.longitude_deg = *opt.longitude_deg;
+  if (opt.elevation_m) model.site.elevation_m = *opt.elevation_m;
   model.seed = opt.seed;
   model.ozone_du = opt.ozone_du;
   model.albedo = opt.albedo;
@@ -114,7 +112,7 @@ int run_simulate(const SimulateOptions& opt) {
   if (auto* p = dynamic_cast<sim::PtyServer*>(server.get())) extra = " (" + p->slave_path() + ")";
   std::cout << "uvdose simulate-instrument: " << opt.protocol << " listening on " << server->endpoint() << extra
             << std::endl;
-  std::cout << "station at " << model.latitude_deg << ", " << model.longitude_deg << "; clock " << opt.clock
+  std::cout << "station at " << model.site.latitude_deg << ", " << model.site.longitude_deg << "; clock " << opt.clock
             << (opt.clock == "simulated" ? " x" + std::to_string(opt.speed) : "") << "; faults "
             << (opt.faults.empty() ? "none" : opt.faults) << std::endl;
   int sig = 0;

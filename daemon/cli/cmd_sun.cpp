@@ -14,7 +14,7 @@
 
 #include "daemon/cli/commands.hpp"
 #include "daemon/config/station_config.hpp"
-#include "engine/common/time.hpp"
+#include "common/time.hpp"
 #include "engine/solar/spa.hpp"
 
 namespace uvdose::cli {

@@ -1,4 +1,4 @@
-// `uvdose expose` job: CSV minute records -> sky components -> ProfileExposure::add_minute ->
+// `uvdose expose` job: CSV minute records -> the minute pipeline (engine/pipeline, as uvdosed) ->
 // per-zone daily doses (CSV, JSON), final state, and a summary table. Streams: memory does not
 // grow with the number of records.
 #include "daemon/cli/expose_job.hpp"
@@ -13,9 +13,9 @@
 #include <sstream>
 
 #include "daemon/config/station_config.hpp"
-#include "engine/common/time.hpp"
+#include "common/time.hpp"
 #include "engine/profile/profile.hpp"
-#include "engine/solar/spa.hpp"
+#include "engine/pipeline/minute_pipeline.hpp"
 
 namespace uvdose::cli {
 namespace {
@@ -85,8 +85,6 @@ struct Counters {
   long records = 0, outdoors = 0, missing = 0, invalid = 0, clipped = 0, low_sun = 0, diffuse_modelled = 0;
 };
 
-std::string date_text(date::local_days day) { return date::format("%F", day); }
-
 nlohmann::json zone_json(const dose::ZoneDose& z, int skin_type) {
   const double total = z.mean.total_jm2();
   return {{"zone", z.zone},
@@ -152,11 +150,7 @@ int run_expose(const ExposeOptions& opt, const ExposeDependencies& deps, std::os
   if (!opt.station_path.empty()) {
     auto station = config::load_station(opt.station_path);
     if (!station) return fail(station.message());
-    observer.latitude_deg = station->latitude_deg;
-    observer.longitude_deg = station->longitude_deg;
-    observer.elevation_m = station->elevation_m;
-    observer.pressure_hpa = station->pressure_hpa;
-    observer.temperature_c = station->temperature_c;
+    observer = config::station_observer(*station);
   } else if (!opt.use_file_sun) {
     return fail("--station is needed to compute the sun (or give --use-file-sun with zenith and azimuth columns)");
   }
@@ -185,12 +179,11 @@ int run_expose(const ExposeOptions& opt, const ExposeDependencies& deps, std::os
     return fail(opt.irradiance_path + ":1: --use-file-sun needs the columns 'zenith' and 'azimuth'");
 
   const std::vector<std::uint16_t>& zones = pe.zones_read();
-  const sky::DeriveOptions derive{.unit = opt.unit, .mu_min = opt.mu_min, .albedo = opt.albedo,
-                                  .diffuse_fraction = opt.diffuse_fraction};
+  const pipeline::MinutePipeline minute_pipeline(
+      observer, {.unit = opt.unit, .mu_min = opt.mu_min, .albedo = opt.albedo, .diffuse_fraction = opt.diffuse_fraction});
   dose::DoseAccumulator total = pe.new_accumulator();
   dose::DoseAccumulator today = pe.new_accumulator();
-  dose::DoseAccumulator* both[] = {&total, &today};
-  std::optional<date::local_days> current_day;
+  pipeline::ProfileLane lane{&pe, &today, {&total}, std::nullopt};
   long day_outdoors = 0;
   long days = 0;
   Counters n;
@@ -205,18 +198,19 @@ int run_expose(const ExposeOptions& opt, const ExposeDependencies& deps, std::os
   while (!head_text.empty() && head_text.back() == '\n') head_text.pop_back();
   daily_json << head_text << ",\n \"days\": [";
 
-  auto flush_day = [&] {
-    if (!current_day) return;
-    nlohmann::json day = {{"date", date_text(*current_day)}, {"exposed_minutes", day_outdoors}};
+  // The profile's day ends (at its own local midnight): its rows go out before the reset.
+  auto flush_day = [&](date::local_days day) {
+    nlohmann::json day_json = {{"date", pipeline::day_text(day)}, {"exposed_minutes", day_outdoors}};
     nlohmann::json zone_rows = nlohmann::json::array();
     for (std::uint16_t z : zones) {
       const dose::ZoneDose d = today.zone_dose(z);
-      csv_row(daily_csv, date_text(*current_day), day_outdoors, d, skin_type);
+      csv_row(daily_csv, pipeline::day_text(day), day_outdoors, d, skin_type);
       zone_rows.push_back(zone_json(d, skin_type));
     }
-    day["zones"] = std::move(zone_rows);
-    daily_json << (days == 0 ? "\n  " : ",\n  ") << day.dump();
+    day_json["zones"] = std::move(zone_rows);
+    daily_json << (days == 0 ? "\n  " : ",\n  ") << day_json.dump();
     ++days;
+    day_outdoors = 0;
   };
 
   Progress progress(err, opt.progress, std::filesystem::file_size(opt.irradiance_path, ec));
@@ -248,30 +242,20 @@ int run_expose(const ExposeOptions& opt, const ExposeDependencies& deps, std::os
       if (!v) return fail(v.message());
       *targets[i] = *v;
     }
-    exposure::SunGeometry sun;
+    pipeline::MinuteRecord record{minute_start, m, true, std::nullopt};
     if (opt.use_file_sun) {
       auto z = field_value(fields, columns->zenith, "zenith", where);
       auto a = field_value(fields, columns->azimuth, "azimuth", where);
       if (!z) return fail(z.message());
       if (!a) return fail(a.message());
       const double nan = std::numeric_limits<double>::quiet_NaN();
-      sun = {z->value_or(nan), a->value_or(nan)};
-    } else {
-      // The sun at the middle of the minute: the mean position over the minute to first order.
-      const auto d = solar::sun_direction(to_unix_seconds(minute_start + seconds{30}), observer);
-      sun = {d.zenith_deg, d.azimuth_deg};
+      record.given_sun = exposure::SunGeometry{z->value_or(nan), a->value_or(nan)};
     }
-    if (!std::isfinite(sun.azimuth_deg)) sun.zenith_deg = std::numeric_limits<double>::quiet_NaN();
-    const sky::Components components = sky::derive_components(m, sun.zenith_deg, derive);
-
-    const date::local_days day = prof.local_day(minute_start);
-    if (day != current_day) {
-      flush_day();
-      today.reset();
-      day_outdoors = 0;
-      current_day = day;
-    }
-    const auto outcome = pe.add_minute({minute_start, components, sun}, both);
+    const pipeline::PreparedMinute prepared = minute_pipeline.prepare(record);
+    const sky::Components& components = prepared.components;
+    const auto step = pipeline::MinutePipeline::add(
+        lane, prepared, [&](const pipeline::ProfileLane&, date::local_days closed) { flush_day(closed); });
+    const auto& outcome = step.outcome;
     ++n.records;
     if (outcome.dosed) {
       ++n.outdoors;
@@ -284,7 +268,7 @@ int run_expose(const ExposeOptions& opt, const ExposeDependencies& deps, std::os
     if (components.flags & sky::kFlagDiffuseFromFraction) ++n.diffuse_modelled;
   }
   progress.finish();
-  flush_day();
+  if (lane.day) flush_day(*lane.day);
 
   // Totals over the whole file.
   std::ofstream total_csv(dir / "total_zone_doses.csv");

@@ -9,7 +9,7 @@
 #include <string>
 #include <vector>
 
-#include "engine/common/result.hpp"
+#include "common/result.hpp"
 #include "engine/dose/accumulator.hpp"
 #include "engine/exposure/profile_exposure.hpp"
 #include "engine/sky/derive.hpp"

@@ -1,14 +1,13 @@
-// Parsing of the uvdosed configuration: each table through a strict TableReader; instruments
+// Parsing of the uvdosed configuration: each table through the strict common TomlReader; instruments
 // through the drivers' own parser; profiles through the engine's profile parser.
 #include "daemon/config/daemon_config.hpp"
 
 #include <cmath>
 #include <filesystem>
 #include <set>
-#include <sstream>
 
-#include "daemon/config/toml_reader.hpp"
-#include "engine/common/units.hpp"
+#include "common/toml_reader.hpp"
+#include "common/units.hpp"
 
 namespace uvdose::config {
 namespace {
@@ -20,39 +19,21 @@ std::string resolve(const std::string& file, const std::string& path) {
   return (fs::path(file).parent_path() / path).lexically_normal().string();
 }
 
-// Applies `fn` to every table of the array-of-tables `key` ("alert" -> [[alert]]).
-template <class Fn>
-void for_each_table(const toml::table& root, const std::string& file, const char* key, Fn&& fn) {
-  const toml::node* n = root.get(key);
-  if (!n) return;
-  const toml::array* a = n->as_array();
-  if (!a || !a->is_array_of_tables()) {
-    throw ConfigError(file + ":" + std::to_string(n->source().begin.line) + ": " + key +
-                      ": expected [[" + key + "]] tables");
-  }
-  int index = 0;
-  for (const auto& e : *a) {
-    TableReader r(*e.as_table(), file, std::string(key) + "[" + std::to_string(index) + "]");
-    fn(r, *e.as_table(), index++);
-    r.finish();
-  }
-}
-
-void parse_loop(TableReader r, LoopSettings& s) {
+void parse_loop(TomlReader r, LoopSettings& s) {
   s.close_delay_ms = static_cast<int>(r.integer("close_delay_ms", s.close_delay_ms, 0, 30000));
   s.max_interpolation_gap_min = static_cast<int>(r.integer("max_interpolation_gap_min", s.max_interpolation_gap_min, 0, 60));
   s.max_backfill_missing_min = static_cast<int>(r.integer("max_backfill_missing_min", s.max_backfill_missing_min, 0, 525600));
   r.finish();
 }
 
-void parse_sky(TableReader r, SkySettings& s) {
+void parse_sky(TomlReader r, SkySettings& s) {
   s.albedo = r.number("albedo", s.albedo, 0, 1);
   s.mu_min = r.number("mu_min", s.mu_min, 0.001, 0.5);
   s.diffuse_fraction = r.optional_number("diffuse_fraction", 0, 1);
   r.finish();
 }
 
-void parse_engine(TableReader r, EngineSettings& s, const std::string& file) {
+void parse_engine(TomlReader r, EngineSettings& s, const std::string& file) {
   s.resolution = r.string("resolution", s.resolution);
   s.height_m = r.number("height_m", s.height_m, 1.0, 2.3);
   s.build = r.number("build", s.build, 0.6, 1.6);
@@ -63,7 +44,7 @@ void parse_engine(TableReader r, EngineSettings& s, const std::string& file) {
   r.finish();
 }
 
-void parse_storage(TableReader r, StorageSettings& s, const std::string& file) {
+void parse_storage(TomlReader r, StorageSettings& s, const std::string& file) {
   s.database = resolve(file, r.string("database", s.database));
   s.retention.raw_days = static_cast<int>(r.integer("retention_raw_days", s.retention.raw_days, 0, 36500));
   s.retention.minute_days = static_cast<int>(r.integer("retention_minute_days", s.retention.minute_days, 0, 36500));
@@ -77,7 +58,7 @@ bool is_loopback(const std::string& host) {
   return host == "127.0.0.1" || host == "::1" || host == "localhost" || host.rfind("127.", 0) == 0;
 }
 
-void parse_http(TableReader r, HttpSettings& s, const std::string& file) {
+void parse_http(TomlReader r, HttpSettings& s, const std::string& file) {
   s.enabled = r.boolean("enabled", s.enabled);
   s.bind = r.string("bind", s.bind);
   s.port = static_cast<int>(r.integer("port", s.port, 0, 65535));
@@ -105,13 +86,8 @@ Result<DaemonConfig> parse_daemon_config(const toml::table& root, const std::str
   DaemonConfig c;
   c.file = file;
   try {
-    static const std::set<std::string> known = {"station", "instrument", "loop", "sky",     "engine", "profile",
-                                                "alert",   "webhook",    "program", "storage", "http"};
-    for (auto&& [key, node] : root) {
-      if (!known.contains(std::string(key.str())))
-        throw ConfigError(file + ":" + std::to_string(node.source().begin.line) + ": " + std::string(key.str()) +
-                          ": unknown table");
-    }
+    TomlReader doc(root, file);
+    doc.only({"station", "instrument", "loop", "sky", "engine", "profile", "alert", "webhook", "program", "storage", "http"});
     auto station = parse_station(root, file);
     if (!station) return station.error();
     c.station = *station;
@@ -119,31 +95,26 @@ Result<DaemonConfig> parse_daemon_config(const toml::table& root, const std::str
     auto instruments = drivers::parse_instruments(root, file);
     if (!instruments) return instruments.error();
     c.instruments = std::move(*instruments);
+    // parse_instruments has read these tables already; they are read again only to name a key's line.
+    std::vector<TomlReader> instrument_tables = doc.tables("instrument");
     std::set<std::string> names;
-    for (const auto& i : c.instruments) {
-      if (!names.insert(i.name).second)
-        throw ConfigError(file + ":" + std::to_string(i.line) + ": instrument name '" + i.name + "' used twice");
+    for (std::size_t k = 0; k < c.instruments.size(); ++k) {
+      const auto& i = c.instruments[k];
+      if (!names.insert(i.name).second) instrument_tables.at(k).fail("name", "instrument name '" + i.name + "' is used twice");
       // The daemon samples on a grid aligned to the UTC minute.
       const double p = i.poll_interval_s;
       if (p < 1 || p > 60 || p != std::floor(p) || 60 % static_cast<int>(p) != 0)
-        throw ConfigError(file + ":" + std::to_string(i.line) + ": instrument " + i.name +
-                          ".poll_interval_s: must be a whole divisor of 60 s (1, 2, 3, 4, 5, 6, 10, 12, 15, 20, 30, 60)");
+        instrument_tables.at(k).fail("poll_interval_s",
+                                     "must be a whole divisor of 60 s (1, 2, 3, 4, 5, 6, 10, 12, 15, 20, 30, 60)");
     }
 
-    auto table = [&](const char* key) -> const toml::table* {
-      const toml::node* n = root.get(key);
-      if (!n) return nullptr;
-      if (!n->is_table())
-        throw ConfigError(file + ":" + std::to_string(n->source().begin.line) + ": " + key + ": expected a [" + key + "] table");
-      return n->as_table();
-    };
-    if (auto* t = table("loop")) parse_loop(TableReader(*t, file, "loop"), c.loop);
-    if (auto* t = table("sky")) parse_sky(TableReader(*t, file, "sky"), c.sky);
-    if (auto* t = table("engine")) parse_engine(TableReader(*t, file, "engine"), c.engine, file);
-    if (auto* t = table("storage")) parse_storage(TableReader(*t, file, "storage"), c.storage, file);
-    if (auto* t = table("http")) parse_http(TableReader(*t, file, "http"), c.http, file);
+    if (auto r = doc.optional_table("loop")) parse_loop(*r, c.loop);
+    if (auto r = doc.optional_table("sky")) parse_sky(*r, c.sky);
+    if (auto r = doc.optional_table("engine")) parse_engine(*r, c.engine, file);
+    if (auto r = doc.optional_table("storage")) parse_storage(*r, c.storage, file);
+    if (auto r = doc.optional_table("http")) parse_http(*r, c.http, file);
 
-    for_each_table(root, file, "profile", [&](TableReader& r, const toml::table&, int) {
+    for (TomlReader& r : doc.tables("profile")) {
       ProfileRef p;
       p.path = resolve(file, r.required_string("file"));
       auto loaded = profile::load_profile(p.path);
@@ -153,28 +124,31 @@ Result<DaemonConfig> parse_daemon_config(const toml::table& root, const std::str
       for (const auto& other : c.profiles)
         if (other.name == p.name) r.fail("name", "profile name '" + p.name + "' used twice");
       c.profiles.push_back(std::move(p));
-    });
+      r.finish();
+    }
 
-    for_each_table(root, file, "webhook", [&](TableReader& r, const toml::table&, int) {
+    for (TomlReader& r : doc.tables("webhook")) {
       alerts::WebhookTarget w;
       w.name = r.required_string("name");
       w.url = r.required_string("url");
       if (auto u = alerts::parse_http_url(w.url); !u) r.fail("url", u.message());
       w.timeout = std::chrono::milliseconds(r.integer("timeout_ms", 5000, 100, 120000));
       if (!c.targets.webhooks.emplace(w.name, w).second) r.fail("name", "webhook '" + w.name + "' defined twice");
-    });
-    for_each_table(root, file, "program", [&](TableReader& r, const toml::table&, int) {
+      r.finish();
+    }
+    for (TomlReader& r : doc.tables("program")) {
       alerts::ProgramTarget p;
       p.name = r.required_string("name");
       p.argv = r.strings("argv");
       if (p.argv.empty()) r.fail("argv", "expected a non-empty array: the program and its arguments");
       p.timeout = std::chrono::milliseconds(r.integer("timeout_ms", 10000, 100, 600000));
       if (!c.targets.programs.emplace(p.name, p).second) r.fail("name", "program '" + p.name + "' defined twice");
-    });
+      r.finish();
+    }
 
-    for_each_table(root, file, "alert", [&](TableReader& r, const toml::table& t, int) {
+    for (TomlReader& r : doc.tables("alert")) {
       AlertRule a;
-      a.line = static_cast<int>(t.source().begin.line);
+      a.line = r.line();
       a.name = r.required_string("name");
       const std::string kind = r.choice("kind", "dose", {"dose", "uvi"});
       a.kind = kind == "uvi" ? AlertKind::uvi : AlertKind::dose;
@@ -210,7 +184,8 @@ Result<DaemonConfig> parse_daemon_config(const toml::table& root, const std::str
       for (const auto& other : c.alerts)
         if (other.name == a.name) r.fail("name", "alert '" + a.name + "' defined twice");
       c.alerts.push_back(std::move(a));
-    });
+      r.finish();
+    }
   } catch (const ConfigError& e) {
     return make_error(e.what());
   }
@@ -219,12 +194,9 @@ Result<DaemonConfig> parse_daemon_config(const toml::table& root, const std::str
 
 Result<DaemonConfig> load_daemon_config(const std::string& path) {
   try {
-    toml::table root = toml::parse_file(path);
-    return parse_daemon_config(root, path);
-  } catch (const toml::parse_error& e) {
-    std::ostringstream s;
-    s << path << ":" << e.source().begin.line << ":" << e.source().begin.column << ": " << e.description();
-    return make_error(s.str());
+    return parse_daemon_config(parse_toml_file(path), path);
+  } catch (const ConfigError& e) {
+    return make_error(e.what());
   }
 }
 

@@ -13,7 +13,7 @@
 #include "daemon/config/station_config.hpp"
 #include "daemon/store/store.hpp"
 #include "drivers/instrument_config.hpp"
-#include "engine/common/result.hpp"
+#include "common/result.hpp"
 #include "engine/exposure/mannequin_provider.hpp"
 #include "engine/exposure/profile_exposure.hpp"
 #include "engine/profile/profile.hpp"

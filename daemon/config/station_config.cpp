@@ -3,17 +3,14 @@
 
 #include <date/tz.h>
 
-#include <sstream>
-
-#include "daemon/config/toml_reader.hpp"
+#include "common/toml_reader.hpp"
 
 namespace uvdose::config {
 
 Result<Station> parse_station(const toml::table& root, const std::string& file) {
-  const toml::table* t = root["station"].as_table();
-  if (!t) return make_error(file + ": missing table [station]");
   try {
-    TableReader r(*t, file, "station");
+    TomlReader doc(root, file);
+    TomlReader r = doc.required_table("station");
     Station s;
     s.name = r.string("name", "");
     s.latitude_deg = r.required_number("latitude_deg", -90, 90);
@@ -34,14 +31,26 @@ Result<Station> parse_station(const toml::table& root, const std::string& file) 
   }
 }
 
+solar::Observer station_observer(const Station& station) {
+  solar::Observer o;
+  o.latitude_deg = station.latitude_deg;
+  o.longitude_deg = station.longitude_deg;
+  o.elevation_m = station.elevation_m;
+  o.pressure_hpa = station.pressure_hpa;
+  o.temperature_c = station.temperature_c;
+  return o;
+}
+
+drivers::StationSun station_sun(const Station& station) {
+  const solar::Observer observer = station_observer(station);
+  return {[observer](UtcMillis t) { return solar::sun_direction(to_unix_seconds(t), observer).zenith_deg; }, observer};
+}
+
 Result<Station> load_station(const std::string& path) {
   try {
-    toml::table root = toml::parse_file(path);
-    return parse_station(root, path);
-  } catch (const toml::parse_error& e) {
-    std::ostringstream s;
-    s << path << ":" << e.source().begin.line << ":" << e.source().begin.column << ": " << e.description();
-    return make_error(s.str());
+    return parse_station(parse_toml_file(path), path);
+  } catch (const ConfigError& e) {
+    return make_error(e.what());
   }
 }
 

@@ -5,7 +5,9 @@
 
 #include <toml++/toml.h>
 
-#include "engine/common/result.hpp"
+#include "common/result.hpp"
+#include "drivers/instrument_factory.hpp"
+#include "engine/solar/spa.hpp"
 
 namespace uvdose::config {
 
@@ -21,6 +23,14 @@ struct Station {
 
 // Reads and validates [station] from a parsed document; errors name file, line and key.
 Result<Station> parse_station(const toml::table& root, const std::string& file);
+
+// The station's one observer (position, and pressure and temperature for refraction): the loop's
+// sun, `uvdose expose`, calibration tables and the simulated sky all use this one.
+solar::Observer station_observer(const Station& station);
+
+// The sun as instruments get it: the zenith of an instant from station_observer, and the observer
+// itself for the simulated driver.
+drivers::StationSun station_sun(const Station& station);
 
 // Parses `path` and returns its [station].
 Result<Station> load_station(const std::string& path);

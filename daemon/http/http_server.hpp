@@ -9,7 +9,9 @@
 #include <thread>
 
 #include "daemon/config/daemon_config.hpp"
+#include "daemon/http/api_json.hpp"      // current_json, minute_event_json (for the daemon and tests)
 #include "daemon/http/event_broker.hpp"
+#include "daemon/http/metrics_text.hpp"  // metrics_text
 #include "daemon/loop/snapshot.hpp"
 
 namespace httplib {
@@ -47,16 +49,11 @@ class HttpServer {
   int port() const { return port_; }
 
  private:
-  void routes();
+  void configure();  // pool, timeouts, auth, error handlers, then every route
   struct Impl;
   std::unique_ptr<Impl> impl_;
   int port_ = 0;
   std::thread thread_;
 };
-
-// Snapshot -> JSON views shared by the API and the event stream.
-std::string current_json(const daemon::Snapshot& s);
-std::string minute_event_json(const daemon::Snapshot& s);
-std::string metrics_text(const daemon::Snapshot& s, const std::string& version);
 
 }  // namespace uvdose::http

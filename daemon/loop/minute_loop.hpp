@@ -1,6 +1,7 @@
-// The minute loop of uvdosed (DESIGN.md section 1): for each UTC minute, the instruments' samples,
-// their mean, the sun, the irradiance components, every profile's dose, one SQLite transaction,
-// a new snapshot for readers, then alerts. One thread owns it and every database write.
+// The minute loop of uvdosed (DESIGN.md section 1): for each UTC minute, the instruments' samples
+// and their mean, then the minute pipeline (engine/pipeline: sun, components, every profile's
+// dose), one SQLite transaction, a new snapshot for readers, then alerts. One thread owns it and
+// every database write. Recovery (gaps, replay, backfill) is in recovery.cpp, the snapshot in snapshot.cpp.
 #pragma once
 
 #include <deque>
@@ -11,6 +12,7 @@
 #include <string>
 #include <vector>
 
+#include "daemon/alerts/alert_rules.hpp"
 #include "daemon/alerts/outbox_worker.hpp"
 #include "daemon/config/daemon_config.hpp"
 #include "daemon/loop/clock_wait.hpp"
@@ -19,6 +21,7 @@
 #include "daemon/store/store.hpp"
 #include "engine/dose/accumulator.hpp"
 #include "engine/exposure/profile_exposure.hpp"
+#include "engine/pipeline/minute_pipeline.hpp"
 
 namespace uvdose::daemon {
 
@@ -63,31 +66,31 @@ class MinuteLoop {
     config::ProfileRef ref;
     std::unique_ptr<exposure::ProfileExposure> exposure;
     std::unique_ptr<dose::DoseAccumulator> accumulator;
+    pipeline::ProfileLane lane;                  // points at exposure and accumulator; holds the local day
     std::shared_ptr<const geometry::Mesh> mesh;  // the body doses are laid out on (for maps)
-    std::string local_day;
     std::uint64_t saved_additions = ~0ull;
     std::int64_t saved_minute_utc_s = std::numeric_limits<std::int64_t>::min() / 2;  // last checkpoint's minute
     std::map<std::string, std::deque<double>> recent_increment_jm2;  // per zone, last minutes
     std::map<std::string, double> last_total_jm2;
     exposure::MinuteOutcome last_outcome;
+    std::string local_day() const { return lane.day ? pipeline::day_text(*lane.day) : std::string(); }
   };
 
   Status start_instruments();
-  Status build_profiles(std::map<std::string, std::unique_ptr<dose::DoseAccumulator>> keep);
+  Status build_profiles(std::map<std::string, std::unique_ptr<dose::DoseAccumulator>>& keep);
   void apply_pending_reload();
   void process_minute(UtcMillis minute);
-  sky::Components complete_row(store::MinuteRow& row, bool has_samples) const;
+  // The pipeline's sun and components of a minute, written into its row (status, UVI, flags).
+  pipeline::PreparedMinute complete_row(store::MinuteRow& row, bool has_samples) const;
   void fill_gap_before(const store::MinuteRow& current, store::MinuteCommit& commit);
-  void add_to_profiles(const store::MinuteRow& row, const sky::Components& c, store::MinuteCommit& commit);
+  void add_to_profiles(const store::MinuteRow& row, const pipeline::PreparedMinute& minute, store::MinuteCommit& commit);
   bool commit(store::MinuteCommit commit);
   void publish_snapshot(const store::MinuteRow& row, double loop_s);
   void evaluate_alerts(const store::MinuteRow& row);
-  void fire_alert(const config::AlertRule& rule, const std::string& profile, const std::string& zone,
-                  const std::string& local_day, double value, double threshold, const std::string& message,
-                  const store::MinuteRow& row);
+  void restore_states();
   void replay_stored_minutes();
   void backfill_missing(UtcMillis until);
-  std::string local_day_of(UtcMillis minute) const;
+  std::string station_day_of(UtcMillis minute) const;
 
   config::DaemonConfig config_;
   drivers::Clock& clock_;
@@ -96,6 +99,8 @@ class MinuteLoop {
   SnapshotBox& snapshots_;
   alerts::OutboxWorker* outbox_;
   const date::time_zone* station_zone_ = nullptr;
+  pipeline::MinutePipeline pipeline_;
+  alerts::AlertRules alerts_;
 
   std::vector<std::unique_ptr<InstrumentPoller>> pollers_;
   bool polling_ = false;
@@ -103,9 +108,7 @@ class MinuteLoop {
   UtcMillis next_minute_{};
   std::deque<store::MinuteCommit> pending_;  // minutes the database refused, in order
   std::string database_error_;
-  std::set<std::string> uvi_active_;         // UVI rules in their "high" state
-  std::vector<store::AlertRow> active_alerts_;
-  std::uint64_t minutes_processed_ = 0, minutes_missing_ = 0, alerts_total_ = 0;
+  std::uint64_t minutes_processed_ = 0, minutes_missing_ = 0;
   std::array<std::uint64_t, Snapshot::kLoopBucketsS.size()> loop_buckets_{};
   std::uint64_t loop_count_ = 0;
   double loop_sum_s_ = 0;

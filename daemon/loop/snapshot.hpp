@@ -33,7 +33,8 @@ struct ZoneSnapshot {
 };
 
 struct ProfileSnapshot {
-  std::string name, description, local_day;
+  std::string name, description;
+  std::string local_day, timezone;  // the profile's own local day (YYYY-MM-DD) and its IANA zone
   int skin_type = 2;
   double med_jm2 = 250;
   bool outdoors = false;  // a period is in force this minute

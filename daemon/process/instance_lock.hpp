@@ -3,7 +3,7 @@
 
 #include <string>
 
-#include "engine/common/result.hpp"
+#include "common/result.hpp"
 
 namespace uvdose::process {
 

@@ -12,7 +12,7 @@
 #include <string_view>
 #include <vector>
 
-#include "engine/common/result.hpp"
+#include "common/result.hpp"
 
 namespace uvdose::store {
 

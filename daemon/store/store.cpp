@@ -43,13 +43,24 @@ CREATE TABLE outbox (
   delivered_utc_ms INTEGER, last_error TEXT NOT NULL DEFAULT '');
 CREATE INDEX outbox_due ON outbox (delivered_utc_ms, next_attempt_utc_ms);
 )sql",
+    // 2: daily doses, checkpoints and alerts follow the profile's own local day. Which zone a
+    // row's local_day is in is now stored with it; rows of schema 1 (NULL here) were filed by
+    // the station's day, and Store::label_legacy_days names that zone. Nothing is dropped.
+    R"sql(
+ALTER TABLE daily_dose ADD COLUMN timezone TEXT;
+ALTER TABLE engine_state ADD COLUMN timezone TEXT;
+ALTER TABLE alert ADD COLUMN timezone TEXT;
+)sql",
 };
 static_assert(std::size(kMigrations) == kSchemaVersion);
 
 MinuteRow read_minute(const Statement& s) {
   MinuteRow m;
   m.minute_utc_s = s.int64(0);
-  m.status = s.text(1);
+  const std::string status = s.text(1);
+  const auto parsed = parse_minute_status(status);
+  if (!parsed) throw SqliteError("minute " + std::to_string(m.minute_utc_s) + ": unknown status '" + status + "'", SQLITE_CORRUPT);
+  m.status = *parsed;
   m.global_wm2 = s.optional_real(2);
   m.diffuse_wm2 = s.optional_real(3);
   m.direct_normal_wm2 = s.optional_real(4);
@@ -68,7 +79,8 @@ MinuteRow read_minute(const Statement& s) {
 }
 
 DoseRow read_dose(const Statement& s) {
-  return DoseRow{s.text(0), s.text(1), s.text(2), s.real(3), s.real(4), s.real(5), s.real(6), s.real(7)};
+  return DoseRow{s.text(0), s.text(1), s.text(2), s.real(3), s.real(4), s.real(5), s.real(6), s.real(7),
+                 s.is_null(8) ? std::string() : s.text(8)};
 }
 
 constexpr const char* kMinuteColumns =
@@ -76,6 +88,21 @@ constexpr const char* kMinuteColumns =
     "m.e_b_wm2, m.e_d_wm2, m.e_r_wm2, m.e_g_wm2, m.flags, m.sample_count, s.zenith_deg, s.azimuth_deg, s.elevation_deg";
 
 }  // namespace
+
+std::string_view to_string(MinuteStatus status) {
+  switch (status) {
+    case MinuteStatus::measured: return "measured";
+    case MinuteStatus::interpolated: return "interpolated";
+    case MinuteStatus::missing: return "missing";
+  }
+  return "missing";
+}
+
+std::optional<MinuteStatus> parse_minute_status(std::string_view text) {
+  for (auto st : {MinuteStatus::measured, MinuteStatus::interpolated, MinuteStatus::missing})
+    if (to_string(st) == text) return st;
+  return std::nullopt;
+}
 
 Result<Store> Store::open(const std::string& path, int busy_timeout_ms) {
   auto c = Connection::open(path, Connection::Mode::read_write_create, busy_timeout_ms);
@@ -123,6 +150,17 @@ int Store::schema_version() {
   return static_cast<int>(s.int64(0));
 }
 
+std::int64_t Store::label_legacy_days(const std::string& station_timezone) {
+  Transaction t(db_);
+  std::int64_t n = 0;
+  for (const char* table : {"daily_dose", "engine_state", "alert"}) {
+    db_.prepare(std::string("UPDATE ") + table + " SET timezone = ? WHERE timezone IS NULL").bind(1, station_timezone).run();
+    n += db_.changes();
+  }
+  t.commit();
+  return n;
+}
+
 void Store::migrate() {
   for (int v = schema_version(); v < kSchemaVersion; ++v) {
     Transaction t(db_);
@@ -139,7 +177,7 @@ void Store::commit_minute(const MinuteCommit& c) {
   db_.prepare(
          "INSERT INTO minute (minute_utc, status, global_wm2, diffuse_wm2, direct_normal_wm2, reflected_wm2, uvi, "
          "e_b_wm2, e_d_wm2, e_r_wm2, e_g_wm2, flags, sample_count) VALUES (?,?,?,?,?,?,?,?,?,?,?,?,?)")
-      .bind(1, m.minute_utc_s).bind(2, m.status).bind(3, m.global_wm2).bind(4, m.diffuse_wm2)
+      .bind(1, m.minute_utc_s).bind(2, to_string(m.status)).bind(3, m.global_wm2).bind(4, m.diffuse_wm2)
       .bind(5, m.direct_normal_wm2).bind(6, m.reflected_wm2).bind(7, m.uvi).bind(8, m.e_b_wm2)
       .bind(9, m.e_d_wm2).bind(10, m.e_r_wm2).bind(11, m.e_g_wm2).bind(12, static_cast<std::int64_t>(m.flags))
       .bind(13, m.sample_count).run();
@@ -150,7 +188,7 @@ void Store::commit_minute(const MinuteCommit& c) {
     db_.prepare(
            "UPDATE minute SET status = ?, global_wm2 = ?, diffuse_wm2 = ?, direct_normal_wm2 = ?, reflected_wm2 = ?, "
            "uvi = ?, e_b_wm2 = ?, e_d_wm2 = ?, e_r_wm2 = ?, e_g_wm2 = ?, flags = ? WHERE minute_utc = ? AND status = 'missing'")
-        .bind(1, r.status).bind(2, r.global_wm2).bind(3, r.diffuse_wm2).bind(4, r.direct_normal_wm2)
+        .bind(1, to_string(r.status)).bind(2, r.global_wm2).bind(3, r.diffuse_wm2).bind(4, r.direct_normal_wm2)
         .bind(5, r.reflected_wm2).bind(6, r.uvi).bind(7, r.e_b_wm2).bind(8, r.e_d_wm2).bind(9, r.e_r_wm2)
         .bind(10, r.e_g_wm2).bind(11, static_cast<std::int64_t>(r.flags)).bind(12, r.minute_utc_s).run();
   }
@@ -166,23 +204,23 @@ void Store::commit_minute(const MinuteCommit& c) {
   if (!c.doses.empty()) {
     auto s = db_.prepare(
         "INSERT INTO daily_dose (profile, zone, local_day, direct_jm2, diffuse_jm2, reflected_jm2, total_jm2, "
-        "max_total_jm2) VALUES (?,?,?,?,?,?,?,?) ON CONFLICT (profile, zone, local_day) DO UPDATE SET "
+        "max_total_jm2, timezone) VALUES (?,?,?,?,?,?,?,?,?) ON CONFLICT (profile, zone, local_day) DO UPDATE SET "
         "direct_jm2 = excluded.direct_jm2, diffuse_jm2 = excluded.diffuse_jm2, "
         "reflected_jm2 = excluded.reflected_jm2, total_jm2 = excluded.total_jm2, "
-        "max_total_jm2 = excluded.max_total_jm2");
+        "max_total_jm2 = excluded.max_total_jm2, timezone = excluded.timezone");
     for (const auto& d : c.doses) {
       s.bind(1, d.profile).bind(2, d.zone).bind(3, d.local_day).bind(4, d.direct_jm2).bind(5, d.diffuse_jm2)
-          .bind(6, d.reflected_jm2).bind(7, d.total_jm2).bind(8, d.max_total_jm2).run();
+          .bind(6, d.reflected_jm2).bind(7, d.total_jm2).bind(8, d.max_total_jm2).bind(9, d.timezone).run();
     }
   }
   if (!c.states.empty()) {
     auto s = db_.prepare(
-        "INSERT INTO engine_state (profile, local_day, last_minute_utc, state) VALUES (?,?,?,?) "
+        "INSERT INTO engine_state (profile, local_day, last_minute_utc, state, timezone) VALUES (?,?,?,?,?) "
         "ON CONFLICT (profile) DO UPDATE SET local_day = excluded.local_day, "
-        "last_minute_utc = excluded.last_minute_utc, state = excluded.state");
+        "last_minute_utc = excluded.last_minute_utc, state = excluded.state, timezone = excluded.timezone");
     for (const auto& st : c.states) {
       s.bind(1, st.profile).bind(2, st.local_day).bind(3, st.last_minute_utc_s)
-          .bind(4, std::span<const std::byte>(st.blob)).run();
+          .bind(4, std::span<const std::byte>(st.blob)).bind(5, st.timezone).run();
     }
   }
   t.commit();
@@ -203,8 +241,8 @@ bool Store::has_minute(std::int64_t minute_utc_s) {
 
 std::vector<StateRow> Store::load_states() {
   std::vector<StateRow> out;
-  auto s = db_.prepare("SELECT profile, local_day, last_minute_utc, state FROM engine_state ORDER BY profile");
-  while (s.step()) out.push_back(StateRow{s.text(0), s.text(1), s.int64(2), s.blob(3)});
+  auto s = db_.prepare("SELECT profile, local_day, last_minute_utc, state, timezone FROM engine_state ORDER BY profile");
+  while (s.step()) out.push_back(StateRow{s.text(0), s.text(1), s.int64(2), s.blob(3), s.is_null(4) ? std::string() : s.text(4)});
   return out;
 }
 
@@ -223,7 +261,7 @@ std::vector<DoseRow> Store::doses(const std::string& local_day) { return doses_r
 std::vector<DoseRow> Store::doses_range(const std::string& from_day, const std::string& to_day) {
   std::vector<DoseRow> out;
   auto s = db_.prepare(
-      "SELECT profile, zone, local_day, direct_jm2, diffuse_jm2, reflected_jm2, total_jm2, max_total_jm2 "
+      "SELECT profile, zone, local_day, direct_jm2, diffuse_jm2, reflected_jm2, total_jm2, max_total_jm2, timezone "
       "FROM daily_dose WHERE local_day >= ? AND local_day <= ? ORDER BY local_day, profile, zone");
   s.bind(1, from_day).bind(2, to_day);
   while (s.step()) out.push_back(read_dose(s));
@@ -232,10 +270,10 @@ std::vector<DoseRow> Store::doses_range(const std::string& from_day, const std::
 
 std::optional<std::int64_t> Store::insert_alert(const AlertRow& a) {
   auto s = db_.prepare(
-      "INSERT INTO alert (time_utc, rule, profile, zone, local_day, kind, value, threshold, message) "
-      "VALUES (?,?,?,?,?,?,?,?,?) ON CONFLICT (rule, profile, zone, local_day) DO NOTHING");
+      "INSERT INTO alert (time_utc, rule, profile, zone, local_day, kind, value, threshold, message, timezone) "
+      "VALUES (?,?,?,?,?,?,?,?,?,?) ON CONFLICT (rule, profile, zone, local_day) DO NOTHING");
   s.bind(1, a.time_utc_s).bind(2, a.rule).bind(3, a.profile).bind(4, a.zone).bind(5, a.local_day)
-      .bind(6, a.kind).bind(7, a.value).bind(8, a.threshold).bind(9, a.message).run();
+      .bind(6, a.kind).bind(7, a.value).bind(8, a.threshold).bind(9, a.message).bind(10, a.timezone).run();
   if (db_.changes() == 0) return std::nullopt;
   return db_.last_insert_rowid();
 }
@@ -250,12 +288,12 @@ bool Store::alert_exists(const std::string& rule, const std::string& profile, co
 std::vector<AlertRow> Store::alerts(int limit, bool only_unacknowledged) {
   std::vector<AlertRow> out;
   auto s = db_.prepare(std::string("SELECT id, time_utc, rule, profile, zone, local_day, kind, message, value, "
-                                   "threshold, acknowledged FROM alert ") +
+                                   "threshold, acknowledged, timezone FROM alert ") +
                        (only_unacknowledged ? "WHERE acknowledged = 0 " : "") + "ORDER BY id DESC LIMIT ?");
   s.bind(1, limit);
   while (s.step()) {
     out.push_back(AlertRow{s.int64(0), s.int64(1), s.text(2), s.text(3), s.text(4), s.text(5), s.text(6),
-                           s.text(7), s.real(8), s.real(9), s.int64(10) != 0});
+                           s.text(7), s.real(8), s.real(9), s.int64(10) != 0, s.is_null(11) ? std::string() : s.text(11)});
   }
   return out;
 }

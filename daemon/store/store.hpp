@@ -8,15 +8,21 @@
 #include <vector>
 
 #include "daemon/store/sqlite.hpp"
-#include "engine/common/result.hpp"
+#include "common/result.hpp"
 
 namespace uvdose::store {
 
-inline constexpr int kSchemaVersion = 1;
+inline constexpr int kSchemaVersion = 2;
+
+// What a stored minute is: measured by the instruments, filled in by interpolation across a
+// short gap, or missing (no dose added). Stored as its to_string text.
+enum class MinuteStatus { measured, interpolated, missing };
+std::string_view to_string(MinuteStatus status);
+std::optional<MinuteStatus> parse_minute_status(std::string_view text);
 
 struct MinuteRow {
   std::int64_t minute_utc_s = 0;  // start of the UTC minute: the key of everything
-  std::string status;             // "measured", "interpolated" or "missing"
+  MinuteStatus status = MinuteStatus::missing;
   std::optional<double> global_wm2, diffuse_wm2, direct_normal_wm2, reflected_wm2;  // calibrated
   std::optional<double> uvi;
   double e_b_wm2 = 0, e_d_wm2 = 0, e_r_wm2 = 0, e_g_wm2 = 0;  // components used for the dose
@@ -31,15 +37,20 @@ struct RawSampleRow {
   std::optional<double> value, temperature_c;
 };
 
+// A profile's dose of one local day. local_day is YYYY-MM-DD in `timezone`: the profile's own
+// zone (schema 2 on); rows written under schema 1 were filed by the station's day and say so.
 struct DoseRow {
-  std::string profile, zone, local_day;  // local_day: YYYY-MM-DD in the station's zone
+  std::string profile, zone, local_day;
   double direct_jm2 = 0, diffuse_jm2 = 0, reflected_jm2 = 0, total_jm2 = 0, max_total_jm2 = 0;
+  std::string timezone;
 };
 
+// A profile's engine checkpoint: the daily accumulator of `local_day` (in `timezone`).
 struct StateRow {
   std::string profile, local_day;
   std::int64_t last_minute_utc_s = 0;
   std::vector<std::byte> blob;
+  std::string timezone;
 };
 
 // Everything one minute writes, in one transaction.
@@ -57,6 +68,7 @@ struct AlertRow {
   std::string rule, profile, zone, local_day, kind, message;
   double value = 0, threshold = 0;
   bool acknowledged = false;
+  std::string timezone;  // of local_day: the profile's zone (dose), the station's (uvi)
 };
 
 struct OutboxRow {
@@ -85,6 +97,9 @@ class Store {
   static Result<Store> open_read_only(const std::string& path, int busy_timeout_ms = 5000);
 
   int schema_version();
+  // Rows stored before schema 2 carry no zone for their local_day: they were filed by the
+  // station's day. Labels them so (idempotent; the daemon calls it at start). Returns rows labelled.
+  std::int64_t label_legacy_days(const std::string& station_timezone);
   void commit_minute(const MinuteCommit& commit);  // throws SqliteError
   std::optional<std::int64_t> last_minute_utc_s();
   bool has_minute(std::int64_t minute_utc_s);

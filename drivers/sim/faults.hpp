@@ -9,7 +9,7 @@
 #include <random>
 #include <string_view>
 
-#include "engine/common/result.hpp"
+#include "common/result.hpp"
 
 namespace uvdose::drivers::sim {
 

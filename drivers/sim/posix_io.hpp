@@ -6,7 +6,7 @@
 #include <string>
 #include <utility>
 
-#include "engine/common/result.hpp"
+#include "common/result.hpp"
 
 namespace uvdose::drivers::sim {
 

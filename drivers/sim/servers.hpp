@@ -18,7 +18,7 @@
 #include "drivers/line_protocol.hpp"
 #include "drivers/sim/posix_io.hpp"
 #include "drivers/sim/station.hpp"
-#include "engine/common/result.hpp"
+#include "common/result.hpp"
 
 struct _modbus;
 struct _modbus_mapping_t;

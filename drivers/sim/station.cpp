@@ -4,7 +4,7 @@
 #include <chrono>
 #include <cstdio>
 
-#include "engine/common/units.hpp"
+#include "common/units.hpp"
 
 namespace uvdose::drivers::sim {
 namespace {

@@ -5,7 +5,7 @@
 #include <cmath>
 #include <numbers>
 
-#include "engine/common/units.hpp"
+#include "common/units.hpp"
 #include "engine/solar/spa.hpp"
 
 namespace uvdose::drivers::sim {
@@ -61,15 +61,11 @@ double UvModel::gaussian(std::uint64_t t_ms, std::uint64_t stream) const {
 UvSample UvModel::sample(UtcMillis t) const {
   UvSample s;
   s.time = t;
-  solar::Observer observer;
-  observer.latitude_deg = config_.latitude_deg;
-  observer.longitude_deg = config_.longitude_deg;
-  observer.elevation_m = config_.elevation_m;
-  s.zenith_deg = solar::sun_direction(to_unix_seconds(t), observer).zenith_deg;
+  s.zenith_deg = solar::sun_direction(to_unix_seconds(t), config_.site).zenith_deg;
   const double mu0 = std::cos(units::deg_to_rad(s.zenith_deg));
 
   // WHO (2002), Global Solar UV Index, a practical guide: UV rises about 10% per 1000 m.
-  const double altitude_factor = 1.0 + 0.10 * std::max(0.0, config_.elevation_m) / 1000.0;
+  const double altitude_factor = 1.0 + 0.10 * std::max(0.0, config_.site.elevation_m) / 1000.0;
   const double clear_wm2 = units::uvi_to_wm2(clear_sky_uvi(s.zenith_deg, config_.ozone_du)) * altitude_factor;
   const double fd = clear_sky_diffuse_fraction(s.zenith_deg);
 

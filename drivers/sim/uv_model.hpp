@@ -6,14 +6,15 @@
 
 #include <cstdint>
 
-#include "engine/common/time.hpp"
+#include "common/time.hpp"
+#include "engine/solar/spa.hpp"
 
 namespace uvdose::drivers::sim {
 
 struct UvModelConfig {
-  double latitude_deg = 46.8123;  // Payerne, as config/uvdosed.toml
-  double longitude_deg = 6.9422;
-  double elevation_m = 491;
+  // Where the simulated sky is, and the refraction its sun uses (Payerne, as config/uvdosed.toml,
+  // unless the station's observer or the instrument table says otherwise).
+  solar::Observer site{46.8123, 6.9422, 491};
   double ozone_du = 300;
   double albedo = 0.03;       // erythemal ground albedo: grass ~0.02-0.03, fresh snow 0.8-0.9
   double cloudiness = 0.3;    // 0: always clear; 1: almost always overcast

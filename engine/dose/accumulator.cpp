@@ -7,7 +7,7 @@
 #include <sstream>
 #include <type_traits>
 
-#include "engine/common/units.hpp"
+#include "common/units.hpp"
 
 namespace uvdose::dose {
 
@@ -66,7 +66,7 @@ void DoseAccumulator::index_zones() {
     zone_vertices_[layout_.vertex_zone[v]].push_back(static_cast<std::uint32_t>(v));
 }
 
-void DoseAccumulator::add(const exposure::VertexIrradiance& irradiance_wm2, double duration_s,
+void DoseAccumulator::add(const dose::VertexIrradiance& irradiance_wm2, double duration_s,
                           const std::vector<std::uint8_t>* vertex_mask) {
   const std::size_t n = vertex_count();
   if (irradiance_wm2.direct_wm2.size() != n || irradiance_wm2.diffuse_wm2.size() != n ||

@@ -10,9 +10,9 @@
 #include <string_view>
 #include <vector>
 
-#include "engine/common/result.hpp"
+#include "common/result.hpp"
 #include "engine/dose/neumaier.hpp"
-#include "engine/exposure/posed_body.hpp"
+#include "engine/dose/vertex_irradiance.hpp"
 #include "engine/geometry/mesh.hpp"
 
 namespace uvdose::dose {
@@ -59,7 +59,7 @@ class DoseAccumulator {
   // Adds irradiance_wm2 x duration_s to every vertex (only where `vertex_mask` is non-zero, when
   // given: masked vertices receive exactly nothing, which is also what adding 0 does).
   // The arrays must have vertex_count() entries.
-  void add(const exposure::VertexIrradiance& irradiance_wm2, double duration_s,
+  void add(const dose::VertexIrradiance& irradiance_wm2, double duration_s,
            const std::vector<std::uint8_t>* vertex_mask = nullptr);
   // Counts a minute of zero irradiance everywhere: bit-identical to add() with zero arrays
   // (adding 0 leaves a Neumaier sum and its compensation unchanged), without touching vertices.

@@ -21,17 +21,6 @@ namespace {
 using geometry::Mesh;
 using geometry::Vec3;
 
-const char* kind_name(Occluder::Kind k) {
-  switch (k) {
-    case Occluder::Kind::cap: return "cap";
-    case Occluder::Kind::wide_brim_hat: return "wide_brim_hat";
-    case Occluder::Kind::parasol: return "parasol";
-    case Occluder::Kind::wall: return "wall";
-    case Occluder::Kind::mesh_file: return "mesh_file";
-  }
-  return "occluder";
-}
-
 // Everything visibility needs at one bearing: the scene in the body frame and, once asked for, the view factors.
 struct BearingState {
   std::vector<Mesh> world_occluders_in_body_frame;
@@ -192,7 +181,7 @@ Result<std::shared_ptr<const PosedBody>> PosedBody::build(geometry::Mesh body, s
   const visibility::HeadFrame head = visibility::find_head(body);
   for (std::size_t k = 0; k < occluders.size(); ++k) {
     auto m = visibility::occluder_mesh(occluders[k], head);
-    if (!m) return make_error("occluder " + std::to_string(k) + " (" + kind_name(occluders[k].kind) + "): " + m.message());
+    if (!m) return make_error("occluder " + std::to_string(k) + " (" + std::string(visibility::to_string(occluders[k].kind)) + "): " + m.message());
     (visibility::is_world_fixed(occluders[k].kind) ? pb->world_occluders : pb->body_occluders).push_back(std::move(*m));
   }
   pb->offset_m = visibility::ray_offset_m(body);

@@ -10,9 +10,11 @@
 #include <string>
 #include <vector>
 
-#include "engine/common/result.hpp"
+#include "common/result.hpp"
+#include "engine/dose/vertex_irradiance.hpp"
 #include "engine/geometry/mesh.hpp"
 #include "engine/sky/components.hpp"
+#include "engine/visibility/occluder.hpp"
 
 namespace uvdose::exposure {
 
@@ -21,20 +23,6 @@ namespace uvdose::exposure {
 struct SunGeometry {
   double zenith_deg = 0;   // refracted topocentric zenith from SPA
   double azimuth_deg = 0;  // from north, eastward
-};
-
-// Geometry that shades the body. Hats move with the head (body frame); a parasol or wall stays
-// put in the world (world frame), so turning the body then changes what it sees.
-struct Occluder {
-  enum class Kind { cap, wide_brim_hat, parasol, wall, mesh_file };
-  Kind kind = Kind::cap;
-  double brim_width_m = 0.07;       // cap visor length or hat brim width
-  double radius_m = 1.0;            // parasol canopy radius
-  double height_m = 2.0;            // parasol canopy height or wall height
-  double distance_m = 1.0;          // wall or parasol centre distance from the body's origin
-  double bearing_deg = 0;           // wall or parasol direction from the body, clockwise from north
-  double width_m = 10.0;            // wall width
-  std::string mesh_path;            // mesh_file: a mesh in world coordinates (m, Z up)
 };
 
 struct VisibilityOptions {
@@ -51,15 +39,8 @@ struct VisibilityOptions {
   bool shortcuts = true;
 };
 
-// Per-vertex erythemal irradiance of one minute, W/m2, kept by component (the paper's split).
-struct VertexIrradiance {
-  std::vector<double> direct_wm2, diffuse_wm2, reflected_wm2;
-  void resize(std::size_t n) {
-    direct_wm2.assign(n, 0.0);
-    diffuse_wm2.assign(n, 0.0);
-    reflected_wm2.assign(n, 0.0);
-  }
-};
+using dose::VertexIrradiance;
+using visibility::Occluder;
 
 class PosedBody {
  public:

@@ -59,10 +59,6 @@ std::vector<std::pair<double, double>> ProfileExposure::bearings(const profile::
 
 namespace {
 
-bool is_world_fixed(const Occluder& o) {
-  return o.kind == Occluder::Kind::parasol || o.kind == Occluder::Kind::wall || o.kind == Occluder::Kind::mesh_file;
-}
-
 std::string zone_list(const std::vector<std::string>& names) {
   std::string out;
   for (const auto& n : names) out += (out.empty() ? "" : ", ") + n;
@@ -118,7 +114,8 @@ Result<ProfileExposure> ProfileExposure::create(profile::Profile profile, BodyPr
       }
       prepared.bodies.emplace_back(*body, share.weight);
     }
-    prepared.world_fixed_occluders = std::any_of(period.occluders.begin(), period.occluders.end(), is_world_fixed);
+    prepared.world_fixed_occluders = std::any_of(period.occluders.begin(), period.occluders.end(),
+                                                   [](const Occluder& o) { return visibility::is_world_fixed(o); });
     pe.periods_.push_back(std::move(prepared));
   }
   if (!pe.reference_body_) return make_error(profile.file + ": the profile has no postures");

@@ -14,7 +14,7 @@
 #include <utility>
 #include <vector>
 
-#include "engine/common/result.hpp"
+#include "common/result.hpp"
 #include "engine/dose/accumulator.hpp"
 #include "engine/exposure/direct_table.hpp"
 #include "engine/exposure/posed_body.hpp"

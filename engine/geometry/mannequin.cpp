@@ -12,7 +12,7 @@
 #include <numbers>
 #include <tuple>
 
-#include "engine/common/parallel.hpp"
+#include "common/parallel.hpp"
 #include "engine/geometry/mesh_ops.hpp"
 
 namespace uvdose::geometry {

@@ -17,7 +17,7 @@
 #include <string_view>
 #include <vector>
 
-#include "engine/common/result.hpp"
+#include "common/result.hpp"
 #include "engine/geometry/mesh.hpp"
 #include "engine/geometry/skinning.hpp"
 #include "engine/geometry/vec3.hpp"

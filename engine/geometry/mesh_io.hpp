@@ -10,7 +10,7 @@
 #include <string>
 #include <vector>
 
-#include "engine/common/result.hpp"
+#include "common/result.hpp"
 #include "engine/geometry/mesh.hpp"
 
 namespace uvdose::geometry {

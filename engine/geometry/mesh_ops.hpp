@@ -7,7 +7,7 @@
 #include <string>
 #include <vector>
 
-#include "engine/common/result.hpp"
+#include "common/result.hpp"
 #include "engine/geometry/mesh.hpp"
 #include "engine/geometry/vec3.hpp"
 

@@ -12,8 +12,8 @@
 
 #include <date/tz.h>
 
-#include "engine/common/result.hpp"
-#include "engine/exposure/posed_body.hpp"
+#include "common/result.hpp"
+#include "engine/visibility/occluder.hpp"
 
 namespace uvdose::profile {
 
@@ -73,7 +73,7 @@ struct Period {
   Orientation orientation;
   std::vector<Clothing> clothing;
   std::optional<Sunscreen> sunscreen;
-  std::vector<exposure::Occluder> occluders;  // hats move with the body; parasols and walls do not
+  std::vector<visibility::Occluder> occluders;  // hats move with the body; parasols and walls do not
   std::optional<double> albedo;  // ground where the person is, overrides the station's E_r
   SourceRef source;              // the [[period]] table
   SourceRef postures_source;

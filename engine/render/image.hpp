@@ -7,7 +7,7 @@
 #include <string_view>
 #include <vector>
 
-#include "engine/common/result.hpp"
+#include "common/result.hpp"
 #include "engine/render/colormap.hpp"
 
 namespace uvdose::render {

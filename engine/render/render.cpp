@@ -11,7 +11,7 @@
 #include <sstream>
 #include <stdexcept>
 
-#include "engine/common/parallel.hpp"
+#include "common/parallel.hpp"
 #include "engine/geometry/mesh_io.hpp"
 #include "engine/geometry/mesh_ops.hpp"
 #include "engine/render/bitmap_font.hpp"

@@ -9,7 +9,7 @@
 #include <string_view>
 #include <vector>
 
-#include "engine/common/result.hpp"
+#include "common/result.hpp"
 #include "engine/geometry/mesh.hpp"
 #include "engine/geometry/vec3.hpp"
 #include "engine/render/colormap.hpp"

@@ -6,7 +6,7 @@
 #include <cmath>
 #include <string>
 
-#include "engine/common/units.hpp"
+#include "common/units.hpp"
 
 namespace uvdose::sky {
 

@@ -6,7 +6,7 @@
 #include <optional>
 #include <string_view>
 
-#include "engine/common/result.hpp"
+#include "common/result.hpp"
 #include "engine/sky/components.hpp"
 
 namespace uvdose::sky {

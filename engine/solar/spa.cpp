@@ -6,7 +6,7 @@
 #include <cmath>
 #include <span>
 
-#include "engine/common/units.hpp"
+#include "common/units.hpp"
 #include "engine/solar/spa_terms.hpp"
 
 namespace uvdose::solar {

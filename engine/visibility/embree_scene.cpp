@@ -6,7 +6,7 @@
 #include <cstring>
 #include <string>
 
-#include "engine/common/parallel.hpp"
+#include "common/parallel.hpp"
 
 namespace uvdose::visibility {
 namespace {

@@ -8,7 +8,7 @@
 #include <span>
 #include <vector>
 
-#include "engine/common/result.hpp"
+#include "common/result.hpp"
 #include "engine/geometry/mesh.hpp"
 
 namespace uvdose::visibility {

@@ -100,8 +100,8 @@ HeadFrame find_head(const geometry::Mesh& body) {
   return h;
 }
 
-Result<geometry::Mesh> occluder_mesh(const exposure::Occluder& oc, const HeadFrame& head) {
-  using Kind = exposure::Occluder::Kind;
+Result<geometry::Mesh> occluder_mesh(const visibility::Occluder& oc, const HeadFrame& head) {
+  using Kind = visibility::Occluder::Kind;
   Builder b;
   switch (oc.kind) {
     case Kind::cap:

@@ -1,11 +1,11 @@
-// Geometry of the occluders a profile names (exposure::Occluder): a cap or wide-brimmed hat fitted
+// Geometry of the occluders a profile names (visibility::Occluder): a cap or wide-brimmed hat fitted
 // to the head found from the body's zones, a parasol, a wall, or any mesh file.
 #pragma once
 
 #include <vector>
 
-#include "engine/common/result.hpp"
-#include "engine/exposure/posed_body.hpp"
+#include "common/result.hpp"
+#include "engine/visibility/occluder.hpp"
 #include "engine/geometry/mesh.hpp"
 #include "engine/geometry/vec3.hpp"
 
@@ -20,12 +20,7 @@ struct HeadFrame {
 };
 HeadFrame find_head(const geometry::Mesh& body);
 
-inline bool is_world_fixed(exposure::Occluder::Kind k) {
-  return k == exposure::Occluder::Kind::parasol || k == exposure::Occluder::Kind::wall ||
-         k == exposure::Occluder::Kind::mesh_file;
-}
-
 // The occluder as a mesh: hats in the body frame (fitted to `head`), the others in the world frame.
-Result<geometry::Mesh> occluder_mesh(const exposure::Occluder& occluder, const HeadFrame& head);
+Result<geometry::Mesh> occluder_mesh(const visibility::Occluder& occluder, const HeadFrame& head);
 
 }  // namespace uvdose::visibility

@@ -8,7 +8,7 @@
 #include <span>
 #include <string>
 
-#include "engine/common/result.hpp"
+#include "common/result.hpp"
 #include "engine/geometry/mesh.hpp"
 #include "engine/visibility/view_factors.hpp"
 

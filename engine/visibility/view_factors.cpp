@@ -7,7 +7,7 @@
 #include <limits>
 #include <numbers>
 
-#include "engine/common/parallel.hpp"
+#include "common/parallel.hpp"
 #include "engine/visibility/sampling.hpp"
 
 namespace uvdose::visibility {

@@ -7,6 +7,7 @@
 #include <thread>
 
 #include "drivers/instrument_config.hpp"
+#include "drivers/instrument_factory.hpp"
 #include "drivers/modbus_instrument.hpp"
 #include "drivers/serial_instrument.hpp"
 #include "drivers/sim/servers.hpp"
@@ -318,8 +319,8 @@ cloudiness = 0.5
   ASSERT_TRUE(configs) << configs.message();
   ManualClock clock(parse_iso8601("2024-06-21T12:00:00Z")->utc);
   EXPECT_FALSE(make_instrument(configs->front(), clock));  // no site: refused with a message
-  const StationSite site{46.8123, 6.9422, 491};
-  auto inst = make_instrument(configs->front(), clock, site);
+  const solar::Observer site{46.8123, 6.9422, 491, 960, 10};
+  auto inst = make_instrument(configs->front(), clock, StationSun{{}, site});
   ASSERT_TRUE(inst) << inst.message();
   const Reading r = (*inst)->poll();
   expect_ok(r, "simulated");
@@ -327,9 +328,7 @@ cloudiness = 0.5
   sim::UvModelConfig m;
   m.seed = 5;
   m.cloudiness = 0.5;
-  m.latitude_deg = site.latitude_deg;
-  m.longitude_deg = site.longitude_deg;
-  m.elevation_m = site.elevation_m;
+  m.site = site;  // the station's observer, refraction included
   EXPECT_FLOAT_EQ(static_cast<float>(r.channels[0].value), static_cast<float>(sim::UvModel(m).sample(r.time).global_wm2));
 }
 

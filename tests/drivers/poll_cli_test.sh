@@ -93,6 +93,6 @@ stop_sim
 # Bad configuration: non-zero exit, message with file, line and key.
 printf '[station]\nlatitude_deg = 1\nlongitude_deg = 2\n[[instrument]]\nname = "x"\ndriver = "modbus-tcp"\nhost = "h"\nbaud = 9600\n' > "$work/bad.toml"
 if err=$("$bin" poll --config "$work/bad.toml" --once 2>&1); then fail "accepted a bad config"; fi
-echo "$err" | grep -q "bad.toml:8: instrument 'x': key 'baud': unknown key" || fail "bad config message: $err"
+echo "$err" | grep -qF "bad.toml:8: instrument[0].baud: unknown key (known keys: " || fail "bad config message: $err"
 if "$bin" simulate-instrument --protocol carrier-pigeon 2>/dev/null; then fail "accepted a bad protocol"; fi
 echo "uvdose poll / simulate-instrument: all process checks passed"

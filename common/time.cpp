@@ -1,0 +1,64 @@
+// ISO 8601 parsing and formatting through Howard Hinnant's date library.
+#include "common/time.hpp"
+
+// GCC 12 at -O3 reports date::parse's seconds field `S` as maybe uninitialized inside
+// <chrono> once inlined here (a false positive: from_stream sets it before use on success).
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+#include <date/date.h>
+
+#include <sstream>
+
+namespace uvdose {
+
+Result<ParsedInstant> parse_iso8601(std::string_view text) {
+  std::string s(text);
+  while (!s.empty() && (s.back() == ' ' || s.back() == '\r' || s.back() == '\t')) s.pop_back();
+  while (!s.empty() && (s.front() == ' ' || s.front() == '\t')) s.erase(s.begin());
+  if (s.size() > 10 && s[10] == ' ') s[10] = 'T';
+  bool zulu = !s.empty() && (s.back() == 'Z' || s.back() == 'z');
+  if (zulu) s.pop_back();
+
+  for (const char* fmt : {"%FT%T%Ez", "%FT%T%z", "%FT%R%Ez", "%FT%R%z", "%FT%T", "%FT%R"}) {
+    std::istringstream in(s);
+    date::sys_time<std::chrono::milliseconds> local_as_sys;
+    std::chrono::minutes offset{0};
+    std::string fmt_str(fmt);
+    bool has_offset_field = fmt_str.find('z') != std::string::npos;
+    if (has_offset_field == zulu) continue;  // Z and a numeric offset exclude each other
+    if (has_offset_field)
+      in >> date::parse(fmt, local_as_sys, offset);
+    else
+      in >> date::parse(fmt, local_as_sys);
+    if (in.fail() || in.peek() != std::char_traits<char>::eof()) continue;
+    // date::parse with %z already subtracts the offset, giving UTC.
+    return ParsedInstant{local_as_sys, offset};
+  }
+  return make_error("invalid ISO 8601 time '" + std::string(text) +
+                    "' (expected e.g. 2003-10-17T12:30:30-07:00 or 2003-10-17T19:30:30Z)");
+}
+
+std::string format_iso8601(UtcMillis utc, std::chrono::minutes offset) {
+  auto local = std::chrono::round<std::chrono::seconds>(utc) + offset;
+  std::string out = date::format("%FT%T", local);
+  if (offset.count() == 0) return out + "Z";
+  auto m = offset.count();
+  char sign = m < 0 ? '-' : '+';
+  m = m < 0 ? -m : m;
+  char buf[8];
+  std::snprintf(buf, sizeof buf, "%c%02d:%02d", sign, static_cast<int>(m / 60), static_cast<int>(m % 60));
+  return out + buf;
+}
+
+std::optional<std::chrono::sys_days> parse_iso_day(std::string_view text) {
+  if (text.size() != 10) return std::nullopt;
+  std::istringstream in{std::string(text)};
+  std::chrono::sys_days day;
+  in >> date::parse("%F", day);
+  if (in.fail() || in.peek() != std::char_traits<char>::eof()) return std::nullopt;
+  return day;
+}
+
+}  // namespace uvdose
+
+#pragma GCC diagnostic pop

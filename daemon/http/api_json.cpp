@@ -1,0 +1,92 @@
+// The JSON views of minutes, profiles and alerts (API and event stream) and the problem-details
+// writer: one place decides how a snapshot or a stored row looks on the wire.
+#include "daemon/http/api_json.hpp"
+
+#include <httplib.h>
+#include <nlohmann/json.hpp>
+
+#include "common/time.hpp"
+
+namespace uvdose::http {
+namespace {
+
+using json = nlohmann::json;
+
+json optional_number(const std::optional<double>& v) { return v ? json(*v) : json(nullptr); }
+
+}  // namespace
+
+void problem(httplib::Response& res, int status, const std::string& title, const std::string& detail,
+             const std::string& instance) {
+  json j = {{"type", "about:blank"}, {"title", title}, {"status", status}, {"detail", detail}};
+  if (!instance.empty()) j["instance"] = instance;
+  res.status = status;
+  res.set_content(j.dump(), "application/problem+json");
+}
+
+std::string iso(std::int64_t unix_s) { return format_iso8601(UtcMillis(std::chrono::seconds(unix_s))); }
+
+json minute_json(const store::MinuteRow& m) {
+  return {{"time", iso(m.minute_utc_s)},
+          {"minute_utc_s", m.minute_utc_s},
+          {"status", std::string(store::to_string(m.status))},
+          {"flags", m.flags},
+          {"sample_count", m.sample_count},
+          {"uvi", optional_number(m.uvi)},
+          {"measured",
+           {{"global_wm2", optional_number(m.global_wm2)},
+            {"diffuse_wm2", optional_number(m.diffuse_wm2)},
+            {"direct_normal_wm2", optional_number(m.direct_normal_wm2)},
+            {"reflected_wm2", optional_number(m.reflected_wm2)}}},
+          {"components",
+           {{"direct_normal_wm2", m.e_b_wm2},
+            {"diffuse_wm2", m.e_d_wm2},
+            {"reflected_wm2", m.e_r_wm2},
+            {"global_wm2", m.e_g_wm2}}},
+          {"sun", {{"zenith_deg", m.zenith_deg}, {"azimuth_deg", m.azimuth_deg}, {"elevation_deg", m.elevation_deg}}}};
+}
+
+json profile_json(const daemon::ProfileSnapshot& p) {
+  json zones = json::array();
+  for (const auto& z : p.zones) {
+    json thresholds = json::array();
+    for (const auto& t : z.thresholds) {
+      thresholds.push_back({{"rule", t.rule},
+                            {"threshold_jm2", t.threshold_jm2},
+                            {"reached", t.reached},
+                            {"minutes_to_threshold", t.minutes_to_threshold ? json(*t.minutes_to_threshold) : json(nullptr)}});
+    }
+    zones.push_back({{"zone", z.zone},
+                     {"total_jm2", z.total_jm2},
+                     {"direct_jm2", z.direct_jm2},
+                     {"diffuse_jm2", z.diffuse_jm2},
+                     {"reflected_jm2", z.reflected_jm2},
+                     {"max_total_jm2", z.max_total_jm2},
+                     {"sed", z.sed},
+                     {"percent_med", z.percent_med},
+                     {"rate_jm2_per_min", z.rate_jm2_per_min},
+                     {"thresholds", thresholds}});
+  }
+  return {{"name", p.name},     {"description", p.description}, {"skin_type", p.skin_type}, {"med_jm2", p.med_jm2},
+          {"local_day", p.local_day}, {"timezone", p.timezone}, {"outdoors", p.outdoors},   {"period", p.period},       {"zones", zones}};
+}
+
+json alert_json(const store::AlertRow& a) {
+  return {{"id", a.id},       {"time", iso(a.time_utc_s)}, {"rule", a.rule},   {"kind", a.kind},
+          {"profile", a.profile}, {"zone", a.zone},        {"local_day", a.local_day}, {"value", a.value},
+          {"threshold", a.threshold}, {"message", a.message}, {"acknowledged", a.acknowledged}};
+}
+
+std::string current_json(const daemon::Snapshot& s) {
+  json j = s.minute ? minute_json(*s.minute) : json(nullptr);
+  return j.dump();
+}
+
+std::string minute_event_json(const daemon::Snapshot& s) {
+  json profiles = json::array();
+  for (const auto& p : s.profiles) profiles.push_back(profile_json(p));
+  json j = {{"minute", s.minute ? minute_json(*s.minute) : json(nullptr)}, {"profiles", profiles}};
+  return j.dump();
+}
+
+}  // namespace uvdose::http

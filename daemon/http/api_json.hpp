@@ -1,0 +1,34 @@
+// Snapshot and store rows -> JSON: the views the /api/v1 routes and the event stream share, and
+// the problem-details (RFC 9457) writer every error answer of the server goes through.
+#pragma once
+
+#include <nlohmann/json_fwd.hpp>
+
+#include <cstdint>
+#include <optional>
+#include <string>
+
+#include "daemon/loop/snapshot.hpp"
+#include "daemon/store/store.hpp"
+
+namespace httplib {
+struct Response;
+}
+
+namespace uvdose::http {
+
+// Snapshot -> JSON views shared by the API and the event stream.
+std::string current_json(const daemon::Snapshot& s);
+std::string minute_event_json(const daemon::Snapshot& s);
+
+// The pieces those views are made of, which the routes also answer on their own.
+nlohmann::json minute_json(const store::MinuteRow& m);
+nlohmann::json profile_json(const daemon::ProfileSnapshot& p);
+nlohmann::json alert_json(const store::AlertRow& a);
+std::string iso(std::int64_t unix_s);  // ISO 8601 UTC text of a unix time
+
+// An error answer as application/problem+json; `instance` is the request path when known.
+void problem(httplib::Response& res, int status, const std::string& title, const std::string& detail,
+             const std::string& instance = "");
+
+}  // namespace uvdose::http

@@ -1,0 +1,369 @@
+// The /api/v1 handlers: query parameters checked into problem-details 400s, the database read
+// on a connection of the request's own, maps rendered through ApiState's cache, and SSE.
+#include "daemon/http/api_routes.hpp"
+
+#include <date/date.h>
+#include <httplib.h>
+#include <nlohmann/json.hpp>
+
+#include <algorithm>
+#include <chrono>
+#include <map>
+#include <sstream>
+
+#include "common/time.hpp"
+#include "daemon/http/api_json.hpp"
+#include "daemon/version.hpp"
+
+namespace uvdose::http {
+namespace {
+
+using json = nlohmann::json;
+using namespace std::chrono;
+
+// Parses an ISO 8601 instant, or a plain date (its UTC midnight).
+std::optional<std::int64_t> parse_instant(const std::string& text) {
+  if (auto p = parse_iso8601(text)) return duration_cast<seconds>(p->utc.time_since_epoch()).count();
+  if (auto day = parse_iso_day(text)) return duration_cast<seconds>(day->time_since_epoch()).count();
+  return std::nullopt;
+}
+
+bool valid_day(const std::string& text) { return parse_iso_day(text).has_value(); }
+
+std::optional<long> parse_int(const std::string& text) {
+  try {
+    std::size_t used = 0;
+    long v = std::stol(text, &used);
+    if (used != text.size()) return std::nullopt;
+    return v;
+  } catch (const std::exception&) {
+    return std::nullopt;
+  }
+}
+
+}  // namespace
+
+std::shared_ptr<const std::string> ApiState::profiles_document(const std::shared_ptr<const daemon::Snapshot>& s) {
+  {
+    std::lock_guard lock(profiles_mutex);
+    if (profiles_of == s) return profiles_text;
+  }
+  json list = json::array();
+  for (const auto& p : s->profiles) list.push_back(profile_json(p));
+  auto text = std::make_shared<const std::string>(json{{"profiles", list}}.dump());
+  std::lock_guard lock(profiles_mutex);
+  profiles_of = s;
+  profiles_text = text;
+  return text;
+}
+
+bool ApiState::authorized(const httplib::Request& req) const {
+  const auto& token = options.http.token;
+  if (token.empty()) return false;
+  if (req.get_header_value("Authorization") == "Bearer " + token) return true;
+  return req.has_param("token") && req.get_param_value("token") == token;
+}
+
+bool ApiState::readable(const httplib::Request& req) const {
+  const auto& b = options.http.bind;
+  const bool loopback = b == "127.0.0.1" || b == "::1" || b == "localhost";
+  return loopback || authorized(req);
+}
+
+std::optional<store::Store> ApiState::reader(httplib::Response& res) {
+  auto s = store::Store::open_read_only(options.database_path);
+  if (!s) {
+    problem(res, 503, "Database unavailable", s.message());
+    return std::nullopt;
+  }
+  return std::move(*s);
+}
+
+std::string ApiState::cached_map(const daemon::Snapshot& s, const std::string& profile, const std::string& kind) {
+  const std::int64_t minute = s.minute ? s.minute->minute_utc_s : -1;
+  const std::string key = profile + "/" + kind;
+  MapEntry* entry = nullptr;
+  {
+    std::lock_guard lock(map_mutex);
+    auto& slot = map_cache[key];
+    if (!slot) slot = std::make_unique<MapEntry>();
+    entry = slot.get();
+  }
+  auto current = [&]() -> std::pair<std::int64_t, std::shared_ptr<const std::string>> {
+    std::lock_guard lock(entry->value_mutex);
+    return {entry->minute, entry->bytes};
+  };
+  auto [have_minute, have] = current();
+  if (have && have_minute >= minute) return *have;
+  std::unique_lock render_lock(entry->render_mutex, std::try_to_lock);
+  if (!render_lock) {
+    if (have && !have->empty()) return *have;  // being rendered: the previous minute's picture
+    render_lock.lock();
+    std::tie(have_minute, have) = current();
+    if (have && have_minute >= minute) return *have;  // rendered while we waited
+  }
+  std::unique_lock gate(render_gate, std::try_to_lock);
+  if (!gate) {
+    if (have && !have->empty()) return *have;  // another picture renders: serve this one as it is
+    gate.lock();
+  }
+  auto bytes = std::make_shared<const std::string>(kind == "ply" ? renderer.ply(s, profile)
+                                                                 : renderer.png(s, profile, kind));
+  std::lock_guard lock(entry->value_mutex);
+  // A newer minute may have been rendered by a request that took the lock first: keep it.
+  if (entry->minute < minute || !entry->bytes) {
+    entry->minute = minute;
+    entry->bytes = bytes;
+  }
+  return *entry->bytes;
+}
+
+void register_api_routes(httplib::Server& svr, ApiState& state) {
+  ApiState* api = &state;  // handlers keep the pointer: the state outlives the server's threads
+
+  svr.Get("/api/v1/status", [api](const httplib::Request&, httplib::Response& res) {
+    auto s = api->snapshots.load();
+    json instruments = json::array();
+    for (const auto& i : s->instruments) {
+      instruments.push_back({{"name", i.name},
+                             {"up", i.up},
+                             {"last_ok", i.last_ok ? json(format_iso8601(*i.last_ok)) : json(nullptr)},
+                             {"polls_total", i.polls_total},
+                             {"errors_total", i.errors_total}});
+    }
+    json j = {{"station",
+               {{"name", s->station_name},
+                {"latitude_deg", s->latitude_deg},
+                {"longitude_deg", s->longitude_deg},
+                {"elevation_m", s->elevation_m},
+                {"timezone", s->timezone}}},
+              {"version", kVersion},
+              {"uptime_s", duration_cast<seconds>(system_clock::now() - s->started_at).count()},
+              {"last_minute", s->minute ? json(iso(s->minute->minute_utc_s)) : json(nullptr)},
+              {"minutes_processed", s->minutes_processed},
+              {"minutes_missing", s->minutes_missing},
+              {"instruments", instruments},
+              {"database", {{"pending_minutes", s->pending_commits}, {"error", s->database_error}}}};
+    res.set_content(j.dump(), "application/json");
+  });
+
+  svr.Get("/api/v1/current", [api](const httplib::Request& req, httplib::Response& res) {
+    auto s = api->snapshots.load();
+    if (!s->minute) return problem(res, 503, "No minute yet", "the first minute has not been processed", req.path);
+    res.set_content(current_json(*s), "application/json");
+  });
+
+  svr.Get("/api/v1/profiles", [api](const httplib::Request&, httplib::Response& res) {
+    res.set_content(*api->profiles_document(api->snapshots.load()), "application/json");
+  });
+
+  svr.Get(R"(/api/v1/profiles/([^/]+))", [api](const httplib::Request& req, httplib::Response& res) {
+    auto s = api->snapshots.load();
+    for (const auto& p : s->profiles)
+      if (p.name == req.matches[1]) return res.set_content(profile_json(p).dump(), "application/json");
+    problem(res, 404, "Unknown profile", "no profile named '" + std::string(req.matches[1]) + "'", req.path);
+  });
+
+  svr.Get(R"(/api/v1/profiles/([^/]+)/map\.(png|ply))", [api](const httplib::Request& req, httplib::Response& res) {
+    auto s = api->snapshots.load();
+    const std::string name = req.matches[1], format = req.matches[2];
+    bool known = false;
+    for (const auto& p : s->profiles) known = known || p.name == name;
+    if (!known) return problem(res, 404, "Unknown profile", "no profile named '" + name + "'", req.path);
+    std::string view = req.has_param("view") ? req.get_param_value("view") : "front";
+    if (format == "png" && view != "front" && view != "back" && view != "left" && view != "right" && view != "top")
+      return problem(res, 400, "Bad view", "view must be front, back, left, right or top", req.path);
+    if ((format == "png" && !api->renderer.png) || (format == "ply" && !api->renderer.ply))
+      return problem(res, 501, "Not available", "this build has no mannequin renderer", req.path);
+    std::string bytes = api->cached_map(*s, name, format == "ply" ? "ply" : view);
+    if (bytes.empty()) return problem(res, 503, "No map yet", "the profile has no dose map yet", req.path);
+    res.set_header("Cache-Control", "max-age=30");
+    res.set_content(bytes, format == "png" ? "image/png" : "application/octet-stream");
+  });
+
+  auto range = [api](const httplib::Request& req, httplib::Response& res, std::int64_t& from, std::int64_t& to) {
+    auto from_p = req.has_param("from") ? parse_instant(req.get_param_value("from")) : std::nullopt;
+    auto to_p = req.has_param("to") ? parse_instant(req.get_param_value("to")) : std::nullopt;
+    if (req.has_param("from") && !from_p) return problem(res, 400, "Bad parameter", "from: not an ISO 8601 time or date", req.path), false;
+    if (req.has_param("to") && !to_p) return problem(res, 400, "Bad parameter", "to: not an ISO 8601 time or date", req.path), false;
+    auto s = api->snapshots.load();
+    const std::int64_t now = s->minute ? s->minute->minute_utc_s + 60 : duration_cast<seconds>(system_clock::now().time_since_epoch()).count();
+    to = to_p.value_or(now);
+    from = from_p.value_or(to - 86400);
+    if (to <= from) return problem(res, 400, "Bad range", "to must be after from", req.path), false;
+    if (to - from > std::int64_t{api->options.max_range_days} * 86400)
+      return problem(res, 400, "Range too large", "at most " + std::to_string(api->options.max_range_days) + " days", req.path), false;
+    return true;
+  };
+
+  svr.Get("/api/v1/history", [api, range](const httplib::Request& req, httplib::Response& res) {
+    std::int64_t from = 0, to = 0;
+    if (!range(req, res, from, to)) return;
+    long limit = 1440, offset = 0;
+    if (req.has_param("limit")) {
+      auto v = parse_int(req.get_param_value("limit"));
+      if (!v || *v < 1 || *v > api->options.max_history_rows)
+        return problem(res, 400, "Bad parameter", "limit: an integer in [1, " + std::to_string(api->options.max_history_rows) + "]", req.path);
+      limit = *v;
+    }
+    if (req.has_param("offset")) {
+      auto v = parse_int(req.get_param_value("offset"));
+      if (!v || *v < 0) return problem(res, 400, "Bad parameter", "offset: a non-negative integer", req.path);
+      offset = *v;
+    }
+    auto db = api->reader(res);
+    if (!db) return;
+    auto rows = db->minutes(from, to, static_cast<int>(limit) + 1, static_cast<int>(offset));
+    const bool more = rows.size() > static_cast<std::size_t>(limit);
+    if (more) rows.pop_back();
+    json minutes = json::array();
+    for (const auto& r : rows) minutes.push_back(minute_json(r));
+    json j = {{"from", iso(from)}, {"to", iso(to)}, {"limit", limit}, {"offset", offset},
+              {"count", rows.size()}, {"next_offset", more ? json(offset + limit) : json(nullptr)}, {"minutes", minutes}};
+    res.set_content(j.dump(), "application/json");
+  });
+
+  svr.Get("/api/v1/export.csv", [api, range](const httplib::Request& req, httplib::Response& res) {
+    std::int64_t from = 0, to = 0;
+    if (!range(req, res, from, to)) return;
+    auto db = api->reader(res);
+    if (!db) return;
+    std::ostringstream o;
+    o.precision(17);
+    o << "time,status,flags,global,diffuse,direct_normal,reflected,uvi,e_b,e_d,e_r,e_g,zenith,azimuth\n";
+    auto opt = [&](const std::optional<double>& v) {
+      if (v) o << *v;
+    };
+    for (const auto& r : db->minutes(from, to, 600000, 0)) {
+      o << iso(r.minute_utc_s) << ',' << store::to_string(r.status) << ',' << r.flags << ',';
+      opt(r.global_wm2);
+      o << ',';
+      opt(r.diffuse_wm2);
+      o << ',';
+      opt(r.direct_normal_wm2);
+      o << ',';
+      opt(r.reflected_wm2);
+      o << ',';
+      opt(r.uvi);
+      o << ',' << r.e_b_wm2 << ',' << r.e_d_wm2 << ',' << r.e_r_wm2 << ',' << r.e_g_wm2 << ',' << r.zenith_deg << ','
+        << r.azimuth_deg << '\n';
+    }
+    res.set_header("Content-Disposition", "attachment; filename=\"uvdose-minutes.csv\"");
+    res.set_content(o.str(), "text/csv");
+  });
+
+  svr.Get("/api/v1/daily", [api](const httplib::Request& req, httplib::Response& res) {
+    auto s = api->snapshots.load();
+    // Without a range, each profile's own today (its day follows its time zone, not the station's).
+    std::map<std::string, std::string> today_of;
+    for (const auto& p : s->profiles)
+      if (!p.local_day.empty()) today_of[p.name] = p.local_day;
+    const bool own_today = !req.has_param("from") && !req.has_param("to");
+    std::string from, to;
+    if (own_today && !today_of.empty()) {
+      from = to = today_of.begin()->second;
+      for (const auto& [name, day] : today_of) {
+        from = std::min(from, day);
+        to = std::max(to, day);
+      }
+    } else {
+      from = req.has_param("from") ? req.get_param_value("from") : "";
+      to = req.has_param("to") ? req.get_param_value("to") : from;
+      if (from.empty()) from = to;
+    }
+    if (from.empty()) from = to = date::format("%F", floor<days>(system_clock::now()));
+    if (!valid_day(from)) return problem(res, 400, "Bad parameter", "from: expected YYYY-MM-DD", req.path);
+    if (!valid_day(to)) return problem(res, 400, "Bad parameter", "to: expected YYYY-MM-DD", req.path);
+    if (to < from) return problem(res, 400, "Bad range", "to must not be before from", req.path);
+    const std::string profile = req.has_param("profile") ? req.get_param_value("profile") : "";
+    if (!profile.empty()) {
+      bool known = false;
+      for (const auto& p : s->profiles) known = known || p.name == profile;
+      if (!known) return problem(res, 404, "Unknown profile", "no profile named '" + profile + "'", req.path);
+    }
+    auto db = api->reader(res);
+    if (!db) return;
+    json rows = json::array();
+    for (const auto& d : db->doses_range(from, to)) {
+      if (!profile.empty() && d.profile != profile) continue;
+      if (own_today && today_of.contains(d.profile) && today_of[d.profile] != d.local_day) continue;
+      rows.push_back({{"profile", d.profile}, {"zone", d.zone}, {"local_day", d.local_day}, {"timezone", d.timezone},
+                      {"direct_jm2", d.direct_jm2}, {"diffuse_jm2", d.diffuse_jm2}, {"reflected_jm2", d.reflected_jm2},
+                      {"total_jm2", d.total_jm2}, {"max_total_jm2", d.max_total_jm2}, {"sed", d.total_jm2 / 100.0}});
+    }
+    res.set_content(json{{"from", from}, {"to", to}, {"doses", rows}}.dump(), "application/json");
+  });
+
+  svr.Get("/api/v1/alerts", [api](const httplib::Request& req, httplib::Response& res) {
+    long limit = 100;
+    if (req.has_param("limit")) {
+      auto v = parse_int(req.get_param_value("limit"));
+      if (!v || *v < 1 || *v > 1000) return problem(res, 400, "Bad parameter", "limit: an integer in [1, 1000]", req.path);
+      limit = *v;
+    }
+    const bool active = req.has_param("active") && req.get_param_value("active") != "0";
+    auto db = api->reader(res);
+    if (!db) return;
+    json list = json::array();
+    for (const auto& a : db->alerts(static_cast<int>(limit), active)) list.push_back(alert_json(a));
+    res.set_content(json{{"alerts", list}}.dump(), "application/json");
+  });
+
+  svr.Post(R"(/api/v1/alerts/([0-9]+)/acknowledge)", [api](const httplib::Request& req, httplib::Response& res) {
+    if (api->options.http.token.empty())
+      return problem(res, 403, "Forbidden", "acknowledging alerts needs http.token in the configuration", req.path);
+    if (!api->authorized(req)) return problem(res, 401, "Unauthorized", "Authorization: Bearer <token> required", req.path);
+    auto id = parse_int(req.matches[1]);
+    if (!id) return problem(res, 404, "Unknown alert", "no such alert", req.path);
+    // A single-row update on its own connection: SQLite serialises it with the loop's writes.
+    auto db = store::Store::attach(api->options.database_path);
+    if (!db) return problem(res, 503, "Database unavailable", db.message(), req.path);
+    try {
+      if (!db->acknowledge_alert(*id)) return problem(res, 404, "Unknown alert", "no alert " + std::to_string(*id), req.path);
+    } catch (const store::SqliteError& e) {
+      return problem(res, 503, "Database unavailable", e.what(), req.path);
+    }
+    res.set_content(json{{"id", *id}, {"acknowledged", true}}.dump(), "application/json");
+  });
+
+  svr.Get("/api/v1/events", [api](const httplib::Request& req, httplib::Response& res) {
+    if (api->streams.load() >= api->options.max_event_streams)
+      return problem(res, 503, "Too many streams", "the event stream limit is reached; retry later", req.path);
+    std::uint64_t after = api->events.latest_sequence();
+    const std::string last_id = req.get_header_value("Last-Event-ID");
+    if (!last_id.empty()) {
+      auto id = parse_int(last_id);
+      if (!id) return problem(res, 400, "Bad Last-Event-ID", "expected the minute timestamp of an event", req.path);
+      after = api->events.sequence_after_id(*id);
+    }
+    api->streams++;
+    res.set_header("Cache-Control", "no-cache");
+    res.set_header("X-Accel-Buffering", "no");
+    auto cursor = std::make_shared<std::uint64_t>(after);
+    auto first = std::make_shared<bool>(true);
+    res.set_chunked_content_provider(
+        "text/event-stream",
+        [api, cursor, first](std::size_t, httplib::DataSink& sink) {
+          if (*first) {
+            *first = false;
+            const std::string hello = "retry: 5000\n: uvdose event stream\n\n";
+            return sink.write(hello.data(), hello.size());
+          }
+          auto batch = api->events.next(*cursor, std::chrono::seconds(15));
+          if (api->events.is_shut_down()) {
+            sink.done();
+            return false;
+          }
+          std::string out;
+          if (batch.empty()) out = ": keep-alive\n\n";
+          for (const auto& e : batch) {
+            out += "id: " + std::to_string(e.id) + "\nevent: " + e.type + "\ndata: " + e.data + "\n\n";
+            *cursor = e.sequence;
+          }
+          return sink.write(out.data(), out.size());
+        },
+        [api](bool) { api->streams--; });
+  });
+}
+
+}  // namespace uvdose::http

@@ -1,0 +1,78 @@
+// The /api/v1 resources (status, current, profiles and their maps, history, CSV export, daily
+// doses, alerts, the event stream) as handlers on an httplib::Server, and the state they share.
+#pragma once
+
+#include <atomic>
+#include <cstdint>
+#include <limits>
+#include <map>
+#include <memory>
+#include <mutex>
+#include <optional>
+#include <string>
+#include <utility>
+
+#include "daemon/http/event_broker.hpp"
+#include "daemon/http/http_server.hpp"
+#include "daemon/loop/snapshot.hpp"
+#include "daemon/store/store.hpp"
+
+namespace httplib {
+class Server;
+struct Request;
+struct Response;
+}  // namespace httplib
+
+namespace uvdose::http {
+
+// What the handlers share for the server's lifetime; owned by HttpServer, which outlives every
+// request (it stops the server before it goes).
+struct ApiState {
+  ApiState(ServerOptions o, daemon::SnapshotBox& s, EventBroker& e, MapRenderer r)
+      : options(std::move(o)), snapshots(s), events(e), renderer(std::move(r)) {}
+
+  ServerOptions options;
+  daemon::SnapshotBox& snapshots;
+  EventBroker& events;
+  MapRenderer renderer;
+  std::atomic<int> streams{0};  // open /api/v1/events streams
+
+  // Mannequin pictures, cached per profile and view for the minute they show. Rendering is the
+  // one expensive thing a client can ask for, so it is bounded: one render per picture at a time
+  // (when a minute arrives and many clients ask at once, one renders and the others wait for it),
+  // and one render in the whole server at a time (render_gate). A client that would have to wait
+  // for a render while an older picture exists gets that one (a minute old) straight away.
+  struct MapEntry {
+    std::mutex render_mutex;  // held while this picture renders
+    std::mutex value_mutex;   // guards minute and bytes
+    std::int64_t minute = std::numeric_limits<std::int64_t>::min();
+    std::shared_ptr<const std::string> bytes;
+  };
+  std::mutex map_mutex;  // guards map_cache itself (entries are never removed)
+  std::map<std::string, std::unique_ptr<MapEntry>> map_cache;
+  std::mutex render_gate;
+
+  // The profiles document changes once a minute but is asked for by every dashboard and poller:
+  // serialise it once per snapshot. The snapshot is held, so its address cannot be reused.
+  std::mutex profiles_mutex;
+  std::shared_ptr<const daemon::Snapshot> profiles_of;
+  std::shared_ptr<const std::string> profiles_text;
+
+  std::shared_ptr<const std::string> profiles_document(const std::shared_ptr<const daemon::Snapshot>& s);
+  // `kind` is a PNG view ("front", ...) or "ply".
+  std::string cached_map(const daemon::Snapshot& s, const std::string& profile, const std::string& kind);
+
+  // The request carries http.token (Authorization: Bearer, or ?token=); never with no token set.
+  bool authorized(const httplib::Request& req) const;
+  // Off loopback every request needs the token; on loopback only writes do.
+  bool readable(const httplib::Request& req) const;
+
+  // A read-only connection of this request's own; empty after answering 503 when the database
+  // cannot be opened.
+  std::optional<store::Store> reader(httplib::Response& res);
+};
+
+// Registers every /api/v1 handler on `svr`; the handlers keep a pointer to `state`.
+void register_api_routes(httplib::Server& svr, ApiState& state);
+
+}  // namespace uvdose::http

@@ -1,0 +1,75 @@
+// The loop's picture of a minute for readers: station, instruments, each profile's doses with
+// thresholds and time to reach them, alerts, and loop health (built by the loop, published atomically).
+#include "daemon/loop/minute_loop.hpp"
+
+namespace uvdose::daemon {
+
+void MinuteLoop::publish_snapshot(const store::MinuteRow& row, double loop_s) {
+  auto s = std::make_shared<Snapshot>();
+  s->station_name = config_.station.name;
+  s->latitude_deg = config_.station.latitude_deg;
+  s->longitude_deg = config_.station.longitude_deg;
+  s->elevation_m = config_.station.elevation_m;
+  s->timezone = config_.station.timezone;
+  s->started_at = started_at_;
+  s->minute = row;
+  for (auto& p : pollers_) s->instruments.push_back(p->health());
+  for (auto& rt : profiles_) {
+    ProfileSnapshot ps;
+    ps.name = rt.ref.name;
+    ps.description = rt.ref.profile.description;
+    ps.local_day = rt.local_day();
+    ps.timezone = rt.ref.profile.timezone;
+    ps.skin_type = rt.ref.profile.skin_type;
+    ps.med_jm2 = dose::skin_type_med_jm2(ps.skin_type);
+    ps.outdoors = rt.last_outcome.period.has_value();
+    if (ps.outdoors) ps.period = rt.ref.profile.periods[*rt.last_outcome.period].name;
+    for (const auto& z : rt.accumulator->all_zone_doses()) {
+      ZoneSnapshot zs;
+      zs.zone = z.zone;
+      zs.direct_jm2 = z.mean.direct_jm2;
+      zs.diffuse_jm2 = z.mean.diffuse_jm2;
+      zs.reflected_jm2 = z.mean.reflected_jm2;
+      zs.total_jm2 = z.mean.total_jm2();
+      zs.max_total_jm2 = z.max_total_jm2;
+      zs.sed = dose::jm2_to_sed(zs.total_jm2);
+      zs.percent_med = dose::percent_of_med(zs.total_jm2, ps.skin_type);
+      const auto& window = rt.recent_increment_jm2[z.zone];
+      double sum = 0;
+      for (double v : window) sum += v;
+      zs.rate_jm2_per_min = window.empty() ? 0 : sum / static_cast<double>(window.size());
+      for (const auto& rule : config_.alerts) {
+        if (rule.kind != config::AlertKind::dose) continue;
+        if ((rule.profile != "*" && rule.profile != ps.name) || (rule.zone != "*" && rule.zone != zs.zone)) continue;
+        ZoneSnapshot::Threshold t;
+        t.rule = rule.name;
+        t.threshold_jm2 = config::threshold_jm2(rule, ps.skin_type);
+        t.reached = zs.total_jm2 >= t.threshold_jm2;
+        if (!t.reached && zs.rate_jm2_per_min > 0) t.minutes_to_threshold = (t.threshold_jm2 - zs.total_jm2) / zs.rate_jm2_per_min;
+        zs.thresholds.push_back(t);
+      }
+      ps.zones.push_back(std::move(zs));
+    }
+    auto vertex = std::make_shared<std::vector<double>>(rt.accumulator->vertex_count());
+    for (std::size_t v = 0; v < vertex->size(); ++v) (*vertex)[v] = rt.accumulator->vertex_doses(v).total_jm2();
+    ps.vertex_total_jm2 = std::move(vertex);
+    ps.mesh = rt.mesh;
+    s->profiles.push_back(std::move(ps));
+  }
+  s->active_alerts = alerts_.active();
+  s->minutes_processed = minutes_processed_;
+  s->minutes_missing = minutes_missing_;
+  s->alerts_total = alerts_.fired_total();
+  s->pending_commits = pending_.size();
+  s->database_error = database_error_;
+  for (std::size_t b = 0; b < Snapshot::kLoopBucketsS.size(); ++b)
+    if (loop_s <= Snapshot::kLoopBucketsS[b]) ++loop_buckets_[b];
+  ++loop_count_;
+  loop_sum_s_ += loop_s;
+  s->loop_duration_bucket_counts = loop_buckets_;
+  s->loop_duration_count = loop_count_;
+  s->loop_duration_sum_s = loop_sum_s_;
+  snapshots_.publish(std::move(s));
+}
+
+}  // namespace uvdose::daemon

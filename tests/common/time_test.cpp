@@ -1,0 +1,53 @@
+// ISO 8601 parsing and formatting: offsets, Z, fractions, and errors that name the text.
+#include <gtest/gtest.h>
+
+#include "common/time.hpp"
+
+namespace uvdose {
+namespace {
+
+TEST(Time, OffsetIsSubtractedToGiveUtc) {
+  auto a = parse_iso8601("2003-10-17T12:30:30-07:00");
+  auto b = parse_iso8601("2003-10-17T19:30:30Z");
+  ASSERT_TRUE(a && b);
+  EXPECT_EQ(a->utc, b->utc);
+  EXPECT_EQ(a->offset, std::chrono::minutes(-420));
+  EXPECT_EQ(to_unix_seconds(b->utc), 1066419030.0);
+}
+
+TEST(Time, AcceptsCompactOffsetSpaceAndFraction) {
+  auto a = parse_iso8601("2020-02-29 23:59:59.250+0100");
+  ASSERT_TRUE(a) << a.message();
+  EXPECT_EQ(format_iso8601(a->utc), "2020-02-29T22:59:59Z");
+  EXPECT_DOUBLE_EQ(to_unix_seconds(a->utc) - to_unix_seconds(parse_iso8601("2020-02-29T22:59:59Z")->utc), 0.25);
+}
+
+TEST(Time, RejectsTimeWithoutOffsetAndGarbage) {
+  for (const char* bad : {"2003-10-17T12:30:30", "yesterday", "2003-13-17T12:30:30Z", "2003-10-17T12:30:30+25:00x"}) {
+    auto r = parse_iso8601(bad);
+    EXPECT_FALSE(r) << bad;
+    if (!r) {
+      EXPECT_NE(r.message().find(bad), std::string::npos);
+    }
+  }
+}
+
+TEST(Time, FormatsInTheGivenOffset) {
+  auto a = parse_iso8601("2003-10-17T19:30:30Z");
+  EXPECT_EQ(format_iso8601(a->utc, std::chrono::minutes(-420)), "2003-10-17T12:30:30-07:00");
+  EXPECT_EQ(format_iso8601(a->utc, std::chrono::minutes(330)), "2003-10-18T01:00:30+05:30");
+}
+
+TEST(Time, ParsesExactlyACalendarDay) {
+  const auto d = parse_iso_day("2024-02-29");
+  ASSERT_TRUE(d);
+  EXPECT_EQ(d->time_since_epoch().count(), 19782);  // days since 1970-01-01
+  EXPECT_FALSE(parse_iso_day("2023-02-29"));         // not a leap year
+  EXPECT_FALSE(parse_iso_day("2024-2-29"));
+  EXPECT_FALSE(parse_iso_day("2024-02-29T00:00Z"));
+  EXPECT_FALSE(parse_iso_day("2024-13-01"));
+  EXPECT_FALSE(parse_iso_day(""));
+}
+
+}  // namespace
+}  // namespace uvdose

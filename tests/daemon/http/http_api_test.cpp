@@ -1,0 +1,257 @@
+// The HTTP API over real loopback HTTP against a real SQLite file and a published snapshot:
+// every endpoint, every error case (problem details), tokens, the event stream with
+// Last-Event-ID, metrics names, and hostile requests (always a 4xx, never a crash).
+#include <gtest/gtest.h>
+#include <httplib.h>
+#include <nlohmann/json.hpp>
+#include <sys/socket.h>
+#include <netinet/in.h>
+#include <arpa/inet.h>
+#include <unistd.h>
+
+#include <filesystem>
+#include <fstream>
+#include <thread>
+
+#include "daemon/http/http_server.hpp"
+#include "daemon/store/store.hpp"
+
+namespace uvdose::http {
+namespace {
+
+namespace fs = std::filesystem;
+using json = nlohmann::json;
+
+class HttpApiTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fs::temp_directory_path() / ("uvdose_http_" + std::to_string(::getpid()));
+    fs::remove_all(dir_);
+    fs::create_directories(dir_ / "web");
+    std::ofstream(dir_ / "web" / "index.html") << "<!doctype html><title>uvdose</title>";
+    std::ofstream(dir_ / "secret.txt") << "not for the web";
+    db_ = (dir_ / "uvdose.db").string();
+    auto store = store::Store::open(db_);
+    ASSERT_TRUE(store) << store.message();
+    for (int i = 0; i < 5; ++i) {
+      store::MinuteCommit c;
+      c.minute.minute_utc_s = kT0 + 60 * i;
+      c.minute.status = store::MinuteStatus::measured;
+      c.minute.global_wm2 = 0.1 + 0.01 * i;
+      c.minute.uvi = 4 + 0.4 * i;
+      c.minute.e_g_wm2 = 0.1 + 0.01 * i;
+      c.minute.zenith_deg = 40;
+      c.doses.push_back(store::DoseRow{"gardener", "forehead", "2024-06-21", 10.0 * i, 1, 1, 10.0 * i + 2, 20, "Europe/Zurich"});
+      store->commit_minute(c);
+    }
+    alert_id_ = *store->insert_alert(store::AlertRow{0, kT0, "r1", "gardener", "forehead", "2024-06-21", "dose", "forehead reached 1 SED", 100, 100, false, "Europe/Zurich"});
+
+    auto snap = std::make_shared<daemon::Snapshot>();
+    snap->station_name = "Test station";
+    snap->timezone = "Europe/Zurich";
+    snap->started_at = std::chrono::system_clock::now();
+    snap->minute = store->minutes(kT0 + 240, kT0 + 300).at(0);
+    daemon::ProfileSnapshot p;
+    p.name = "gardener";
+    p.local_day = "2024-06-21";
+    p.zones.push_back(daemon::ZoneSnapshot{"forehead", 40, 1, 1, 42, 50, 0.42, 16.8, 2.0, {}});
+    snap->profiles.push_back(p);
+    daemon::InstrumentHealth h;
+    h.name = "uv \"1\"";
+    h.up = true;
+    h.errors_total["timeout"] = 3;
+    snap->instruments.push_back(h);
+    snapshots_.publish(snap);
+
+    ServerOptions o;
+    o.http.bind = "127.0.0.1";
+    o.http.port = 0;
+    o.http.token = "0123456789abcdef0123";
+    o.http.threads = 4;
+    o.database_path = db_;
+    o.static_dir = (dir_ / "web").string();
+    o.max_event_streams = 4;
+    MapRenderer r;
+    r.png = [](const daemon::Snapshot&, const std::string&, const std::string& view) { return "PNG:" + view; };
+    server_ = std::make_unique<HttpServer>(o, snapshots_, events_, r);
+    ASSERT_TRUE(server_->start());
+    client_ = std::make_unique<httplib::Client>("127.0.0.1", server_->port());
+    client_->set_read_timeout(5, 0);
+  }
+  void TearDown() override {
+    server_->stop();
+    fs::remove_all(dir_);
+  }
+  void expect_problem(const httplib::Result& r, int status) {
+    ASSERT_TRUE(r) << "no response";
+    EXPECT_EQ(r->status, status) << r->body;
+    EXPECT_EQ(r->get_header_value("Content-Type"), "application/problem+json") << r->body;
+    auto j = json::parse(r->body, nullptr, false);
+    ASSERT_TRUE(j.is_object()) << r->body;
+    EXPECT_EQ(j["status"], status);
+    EXPECT_TRUE(j.contains("title") && j.contains("detail"));
+  }
+  // Raw bytes over a socket, for requests no well-behaved client would send.
+  int raw_status(const std::string& request) {
+    int fd = ::socket(AF_INET, SOCK_STREAM, 0);
+    sockaddr_in addr{};
+    addr.sin_family = AF_INET;
+    addr.sin_port = htons(static_cast<uint16_t>(server_->port()));
+    addr.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+    if (::connect(fd, reinterpret_cast<sockaddr*>(&addr), sizeof addr) != 0) return -1;
+    std::size_t sent = 0;
+    while (sent < request.size()) {
+      ssize_t n = ::send(fd, request.data() + sent, request.size() - sent, MSG_NOSIGNAL);
+      if (n <= 0) break;
+      sent += static_cast<std::size_t>(n);
+    }
+    char buf[512] = {0};
+    ssize_t n = ::recv(fd, buf, sizeof buf - 1, 0);
+    ::close(fd);
+    if (n < 12) return 0;
+    return std::atoi(buf + 9);
+  }
+  static constexpr std::int64_t kT0 = 1718964000;  // 2024-06-21T10:00:00Z
+  fs::path dir_;
+  std::string db_;
+  std::int64_t alert_id_ = 0;
+  daemon::SnapshotBox snapshots_;
+  EventBroker events_;
+  std::unique_ptr<HttpServer> server_;
+  std::unique_ptr<httplib::Client> client_;
+};
+
+TEST_F(HttpApiTest, StatusCurrentProfilesAndStatic) {
+  auto r = client_->Get("/api/v1/status");
+  ASSERT_TRUE(r);
+  EXPECT_EQ(r->status, 200);
+  auto j = json::parse(r->body);
+  EXPECT_EQ(j["station"]["name"], "Test station");
+  EXPECT_EQ(j["instruments"][0]["errors_total"]["timeout"], 3);
+  r = client_->Get("/api/v1/current");
+  ASSERT_TRUE(r && r->status == 200);
+  EXPECT_NEAR(json::parse(r->body)["uvi"].get<double>(), 5.6, 1e-9);
+  r = client_->Get("/api/v1/profiles/gardener");
+  ASSERT_TRUE(r && r->status == 200);
+  EXPECT_EQ(json::parse(r->body)["zones"][0]["zone"], "forehead");
+  expect_problem(client_->Get("/api/v1/profiles/nobody"), 404);
+  r = client_->Get("/");
+  ASSERT_TRUE(r && r->status == 200);
+  EXPECT_NE(r->body.find("uvdose"), std::string::npos);
+}
+
+TEST_F(HttpApiTest, HistoryIsPagedAndRangesAreChecked) {
+  auto r = client_->Get("/api/v1/history?from=2024-06-21T10:00:00Z&to=2024-06-21T11:00:00Z&limit=2");
+  ASSERT_TRUE(r && r->status == 200) << (r ? r->body : "");
+  auto j = json::parse(r->body);
+  EXPECT_EQ(j["count"], 2);
+  EXPECT_EQ(j["next_offset"], 2);
+  r = client_->Get("/api/v1/history?from=2024-06-21T10:00:00Z&to=2024-06-21T11:00:00Z&limit=2&offset=4");
+  j = json::parse(r->body);
+  EXPECT_EQ(j["count"], 1);
+  EXPECT_TRUE(j["next_offset"].is_null());
+  expect_problem(client_->Get("/api/v1/history?from=yesterday"), 400);
+  expect_problem(client_->Get("/api/v1/history?from=2024-06-21T11:00:00Z&to=2024-06-21T10:00:00Z"), 400);
+  expect_problem(client_->Get("/api/v1/history?from=2000-01-01&to=2024-01-01"), 400);
+  expect_problem(client_->Get("/api/v1/history?limit=-5"), 400);
+  expect_problem(client_->Get("/api/v1/history?limit=99999999"), 400);
+  expect_problem(client_->Get("/api/v1/history?offset=-1"), 400);
+  r = client_->Get("/api/v1/export.csv?from=2024-06-21&to=2024-06-22");
+  ASSERT_TRUE(r && r->status == 200);
+  EXPECT_EQ(std::count(r->body.begin(), r->body.end(), '\n'), 6);
+}
+
+TEST_F(HttpApiTest, DailyAlertsAndAcknowledgeWithToken) {
+  auto r = client_->Get("/api/v1/daily?from=2024-06-21&to=2024-06-21");
+  ASSERT_TRUE(r && r->status == 200);
+  EXPECT_DOUBLE_EQ(json::parse(r->body)["doses"][0]["total_jm2"].get<double>(), 42.0);
+  expect_problem(client_->Get("/api/v1/daily?from=21.06.2024"), 400);
+  expect_problem(client_->Get("/api/v1/daily?from=2024-06-21&profile=nobody"), 404);
+  r = client_->Get("/api/v1/alerts?active=1");
+  ASSERT_TRUE(r && r->status == 200);
+  EXPECT_EQ(json::parse(r->body)["alerts"].size(), 1u);
+  const std::string ack = "/api/v1/alerts/" + std::to_string(alert_id_) + "/acknowledge";
+  expect_problem(client_->Post(ack), 401);
+  httplib::Headers wrong = {{"Authorization", "Bearer nope"}};
+  expect_problem(client_->Post(ack, wrong, "", "application/json"), 401);
+  httplib::Headers good = {{"Authorization", "Bearer 0123456789abcdef0123"}};
+  r = client_->Post(ack, good, "", "application/json");
+  ASSERT_TRUE(r && r->status == 200) << (r ? r->body : "");
+  expect_problem(client_->Post("/api/v1/alerts/999999/acknowledge", good, "", "application/json"), 404);
+  r = client_->Get("/api/v1/alerts?active=1");
+  EXPECT_EQ(json::parse(r->body)["alerts"].size(), 0u);
+}
+
+TEST_F(HttpApiTest, MapsThroughTheRenderer) {
+  auto r = client_->Get("/api/v1/profiles/gardener/map.png?view=back");
+  ASSERT_TRUE(r && r->status == 200);
+  EXPECT_EQ(r->body, "PNG:back");
+  EXPECT_EQ(r->get_header_value("Content-Type"), "image/png");
+  expect_problem(client_->Get("/api/v1/profiles/gardener/map.png?view=sideways"), 400);
+  expect_problem(client_->Get("/api/v1/profiles/nobody/map.png"), 404);
+  expect_problem(client_->Get("/api/v1/profiles/gardener/map.ply"), 501);  // this test server has no PLY renderer
+}
+
+TEST_F(HttpApiTest, MetricsFollowPrometheusNaming) {
+  auto r = client_->Get("/metrics");
+  ASSERT_TRUE(r && r->status == 200);
+  for (const char* name : {"uvdose_uv_index ", "uvdose_erythemal_irradiance_watts_per_square_meter{component=\"global\"}",
+                           "uvdose_dose_joules_per_square_meter{profile=\"gardener\",zone=\"forehead\"}",
+                           "uvdose_instrument_up{instrument=\"uv \\\"1\\\"\"} 1",
+                           "uvdose_instrument_errors_total{instrument=\"uv \\\"1\\\"\",kind=\"timeout\"} 3",
+                           "uvdose_loop_duration_seconds_bucket{le=\"+Inf\"}", "uvdose_alerts_total ",
+                           "uvdose_build_info{version="})
+    EXPECT_NE(r->body.find(name), std::string::npos) << name;
+}
+
+TEST(EventBroker, RingIsBoundedByBytesAsWellAsCount) {
+  EventBroker broker(2880, 10'000);
+  for (int i = 1; i <= 100; ++i) broker.post(60 * i, "minute", std::string(1000, 'x'));
+  const auto held = broker.next(0, std::chrono::milliseconds(0));
+  EXPECT_EQ(held.size(), 10u);  // 10 x 1000 bytes
+  EXPECT_EQ(held.front().id, 60 * 91);
+  EXPECT_EQ(broker.oldest_id(), 60 * 91);
+  // A client whose last event left the ring resumes from the oldest one still held.
+  EXPECT_EQ(broker.sequence_after_id(60 * 5), held.front().sequence - 1);
+  broker.post(60 * 101, "minute", std::string(50'000, 'y'));  // larger than the bound: kept alone
+  EXPECT_EQ(broker.next(0, std::chrono::milliseconds(0)).size(), 1u);
+}
+
+TEST_F(HttpApiTest, EventStreamResumesFromLastEventId) {
+  events_.post(kT0 + 60, "minute", R"({"n":1})");
+  events_.post(kT0 + 120, "minute", R"({"n":2})");
+  std::string received;
+  httplib::Client sse("127.0.0.1", server_->port());
+  sse.set_read_timeout(5, 0);
+  httplib::Headers h = {{"Last-Event-ID", std::to_string(kT0 + 60)}};
+  std::thread poster([&] {
+    std::this_thread::sleep_for(std::chrono::milliseconds(200));
+    events_.post(kT0 + 180, "minute", R"({"n":3})");
+  });
+  auto r = sse.Get("/api/v1/events", h, [&](const char* data, std::size_t n) {
+    received.append(data, n);
+    return received.find("\"n\":3") == std::string::npos;  // stop after the live event
+  });
+  poster.join();
+  EXPECT_EQ(received.find("\"n\":1"), std::string::npos) << received;
+  EXPECT_NE(received.find("id: " + std::to_string(kT0 + 120) + "\nevent: minute\ndata: {\"n\":2}"), std::string::npos) << received;
+  EXPECT_NE(received.find("\"n\":3"), std::string::npos);
+}
+
+TEST_F(HttpApiTest, HostileRequestsGet4xxAndTheServerSurvives) {
+  EXPECT_EQ(raw_status("GET /" + std::string(20000, 'a') + " HTTP/1.1\r\nHost: x\r\n\r\n") / 100, 4);
+  EXPECT_EQ(raw_status("GET / HTTP/1.1\r\nHost: x\r\nX-Big: " + std::string(100000, 'b') + "\r\n\r\n") / 100, 4);
+  EXPECT_EQ(raw_status("BREW /api/v1/status HTTP/1.1\r\nHost: x\r\n\r\n") / 100, 4);
+  EXPECT_EQ(raw_status("GET /api/v1/history?from=\xff\xfe\xfd HTTP/1.1\r\nHost: x\r\n\r\n") / 100, 4);
+  EXPECT_EQ(raw_status("GET /../secret.txt HTTP/1.1\r\nHost: x\r\n\r\n") / 100, 4);
+  EXPECT_EQ(raw_status("GET /%2e%2e/secret.txt HTTP/1.1\r\nHost: x\r\n\r\n") / 100, 4);
+  EXPECT_EQ(raw_status("GET /api/v1/history?limit=-1&offset=-9 HTTP/1.1\r\nHost: x\r\n\r\n") / 100, 4);
+  EXPECT_EQ(raw_status("DELETE /api/v1/status HTTP/1.1\r\nHost: x\r\n\r\n") / 100, 4);
+  EXPECT_EQ(raw_status("garbage\r\n\r\n") / 100, 4);
+  auto r = client_->Get("/api/v1/status");
+  ASSERT_TRUE(r);
+  EXPECT_EQ(r->status, 200);
+}
+
+}  // namespace
+}  // namespace uvdose::http

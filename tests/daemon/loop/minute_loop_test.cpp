@@ -1,0 +1,273 @@
+// The minute loop in process, on a stepped clock, with the simulated instrument over loopback
+// Modbus TCP and a real SQLite file: a database that refuses writes (read-only, then full) keeps
+// the loop going with minutes held in memory, and they are written once it accepts writes again;
+// short gaps are interpolated and flagged; a reload keeps the doses, a refused one too; a
+// profile's day turns at its own midnight.
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <filesystem>
+#include <fstream>
+#include <map>
+
+#include "daemon/config/daemon_config.hpp"
+#include "daemon/loop/minute_loop.hpp"
+#include "engine/exposure/mannequin_provider.hpp"
+
+namespace uvdose::daemon {
+namespace {
+
+namespace fs = std::filesystem;
+using namespace std::chrono;
+
+constexpr const char* kProfile = R"(name = "Walker"
+timezone = "Europe/Zurich"
+skin_type = 2
+[[period]]
+name = "out"
+start = "06:00"
+end = "20:00"
+postures = [ { posture = "standing", weight = 1.0 } ]
+orientation = { mode = "random", bearings = 4 }
+)";
+
+std::string config_text(const std::string& faults, int max_gap_min, const std::string& extra = "") {
+  return std::string(R"([station]
+name = "Loop test"
+latitude_deg = 46.8123
+longitude_deg = 6.9422
+elevation_m = 491
+timezone = "Europe/Zurich"
+[[instrument]]
+name = "sim"
+driver = "simulated"
+poll_interval_s = 60
+timeout_ms = 300
+reconnect_min_ms = 100
+reconnect_max_ms = 200
+[instrument.simulation]
+seed = 3
+update_interval_s = 60
+)") + (faults.empty() ? "" : "faults = \"" + faults + "\"\n") +
+         "[loop]\nmax_interpolation_gap_min = " + std::to_string(max_gap_min) + R"(
+[engine]
+resolution = "coarse"
+directions = 32
+[[profile]]
+name = "walker"
+file = "walker.toml"
+[storage]
+database = "uvdose.db"
+)" + extra;
+}
+
+class MinuteLoopTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fs::temp_directory_path() /
+           ("uvdose_loop_" + std::to_string(::getpid()) + "_" + ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    fs::remove_all(dir_);
+    fs::create_directories(dir_);
+    std::ofstream(dir_ / "walker.toml") << kProfile;
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+
+  void start(const std::string& faults = "", int max_gap_min = 0, const std::string& extra = "") {
+    loop_.reset();  // a restart: the previous loop and its database connection go first
+    store_.reset();
+    const std::string file = (dir_ / "uvdosed.toml").string();
+    std::ofstream(file) << config_text(faults, max_gap_min, extra);
+    auto cfg = config::load_daemon_config(file);
+    ASSERT_TRUE(cfg) << cfg.message();
+    config_ = *cfg;
+    auto store = store::Store::open(config_.storage.database);
+    ASSERT_TRUE(store) << store.message();
+    store_ = std::make_unique<store::Store>(std::move(*store));
+    exposure::MannequinBodySettings body;
+    body.resolution = "coarse";
+    body.visibility.directions = 32;
+    body.visibility.threads = 1;
+    body.visibility.cache_dir = (dir_ / "cache").string();
+    auto provider = exposure::mannequin_body_provider(body);
+    ASSERT_TRUE(provider) << provider.message();
+    loop_ = std::make_unique<MinuteLoop>(config_, clock_, *store_, *provider, snapshots_, nullptr);
+    ASSERT_TRUE(loop_->initialize());
+    ASSERT_TRUE(loop_->start_polling());
+  }
+  // One minute: the clock passes the middle of the minute (the poll), then its end.
+  void minute() {
+    clock_.advance(seconds(31));
+    loop_->wait_for_samples(seconds(10));
+    clock_.advance(seconds(31));
+    loop_->process_next_minute();
+    clock_.set(floor<minutes>(clock_.now()));
+  }
+  std::int64_t count(const std::string& sql) {
+    auto s = store_->connection().prepare(sql);
+    s.step();
+    return s.int64(0);
+  }
+
+  fs::path dir_;
+  config::DaemonConfig config_;
+  drivers::ManualClock clock_{UtcMillis(seconds(1718964000))};  // 2024-06-21T10:00:00Z, midday
+  std::unique_ptr<store::Store> store_;
+  SnapshotBox snapshots_;
+  std::unique_ptr<MinuteLoop> loop_;
+};
+
+TEST_F(MinuteLoopTest, ReadOnlyThenFullDatabaseKeepsMinutesInMemoryAndWritesThemLater) {
+  start();
+  for (int i = 0; i < 3; ++i) minute();
+  EXPECT_EQ(count("SELECT count(*) FROM minute"), 3);
+  const double dose_3 = snapshots_.load()->profiles.at(0).zones.at(0).total_jm2;
+
+  store_->connection().exec("PRAGMA query_only = 1");  // refuses writes, as a read-only file does
+  for (int i = 0; i < 3; ++i) minute();
+  auto snap = snapshots_.load();
+  EXPECT_FALSE(snap->database_error.empty());
+  EXPECT_EQ(snap->pending_commits, 3u);
+  EXPECT_GT(snap->profiles.at(0).zones.at(0).total_jm2, dose_3);  // doses go on in memory
+  store_->connection().exec("PRAGMA query_only = 0");
+  minute();  // writable again: the held minutes go first, then this one
+  EXPECT_TRUE(snapshots_.load()->database_error.empty()) << snapshots_.load()->database_error;
+  EXPECT_EQ(snapshots_.load()->pending_commits, 0u);
+  EXPECT_EQ(count("SELECT count(*) FROM minute"), 7);
+
+  // Full: no page may be added beyond what the file has now.
+  const auto pages = count("PRAGMA page_count");
+  store_->connection().exec("PRAGMA max_page_count = " + std::to_string(pages));
+  for (int i = 0; i < 20 && snapshots_.load()->database_error.empty(); ++i) minute();
+  EXPECT_FALSE(snapshots_.load()->database_error.empty());
+  EXPECT_NE(snapshots_.load()->database_error.find("full"), std::string::npos) << snapshots_.load()->database_error;
+  store_->connection().exec("PRAGMA max_page_count = 1073741823");
+  minute();
+  snap = snapshots_.load();
+  EXPECT_TRUE(snap->database_error.empty()) << snap->database_error;
+  EXPECT_EQ(snap->pending_commits, 0u);
+  const auto processed = static_cast<std::int64_t>(snap->minutes_processed);
+  EXPECT_EQ(count("SELECT count(*) FROM minute"), processed);
+  EXPECT_EQ(count("SELECT count(DISTINCT minute_utc) FROM minute"), processed);
+  EXPECT_EQ(count("SELECT max(minute_utc) - min(minute_utc) FROM minute"), (processed - 1) * 60);
+  // The stored daily dose is the in-memory one.
+  auto s = store_->connection().prepare("SELECT total_jm2 FROM daily_dose WHERE zone = ?");
+  s.bind(1, snap->profiles.at(0).zones.at(0).zone);
+  ASSERT_TRUE(s.step());
+  EXPECT_DOUBLE_EQ(s.real(0), snap->profiles.at(0).zones.at(0).total_jm2);
+}
+
+TEST_F(MinuteLoopTest, DeadInstrumentMinutesAreMissingAndShortGapsInterpolated) {
+  start("", 5);
+  minute();
+  minute();
+  // The instrument stops answering for three minutes, then comes back.
+  start("no_response:1.0", 5);
+  for (int i = 0; i < 3; ++i) minute();
+  EXPECT_EQ(count("SELECT count(*) FROM minute WHERE status = 'missing'"), 3);
+  EXPECT_GT(count("SELECT count(*) FROM minute WHERE status = 'missing' AND (flags & 64) != 0"), 0);
+  const double dose_before = snapshots_.load()->profiles.at(0).zones.at(0).total_jm2;
+
+  auto next = config::parse_daemon_config(toml::parse(config_text("", 5)), (dir_ / "uvdosed.toml").string());
+  ASSERT_TRUE(next) << next.message();
+  loop_->request_reload(*next);  // the instrument is healthy again; doses must survive the reload
+  minute();                      // still the old, dead instrument: applied after this minute
+  EXPECT_EQ(count("SELECT count(*) FROM minute WHERE status = 'missing'"), 4);
+  minute();                      // the healthy one: the gap of four closes
+  auto snap = snapshots_.load();
+  EXPECT_EQ(count("SELECT count(*) FROM minute WHERE status = 'missing'"), 0);
+  EXPECT_EQ(count("SELECT count(*) FROM minute WHERE status = 'interpolated' AND (flags & 1048576) != 0"), 4);
+  EXPECT_EQ(count("SELECT count(*) FROM minute WHERE status = 'measured'"), 3);
+  // Four interpolated minutes and one measured added to the dose kept across the reload.
+  EXPECT_GT(snap->profiles.at(0).zones.at(0).total_jm2, dose_before);
+}
+
+TEST_F(MinuteLoopTest, StateIsCheckpointedEveryTenMinutesAndARestartReplaysTheRestToTheBit) {
+  const auto doses = [this] {
+    std::map<std::string, double> out;
+    auto s = store_->connection().prepare("SELECT zone, total_jm2, direct_jm2 FROM daily_dose ORDER BY zone");
+    while (s.step()) {
+      out[s.text(0) + ".total"] = s.real(1);
+      out[s.text(0) + ".direct"] = s.real(2);
+    }
+    return out;
+  };
+  start();
+  for (int i = 0; i < 23; ++i) minute();
+  // Dosed minutes 10:00 .. 10:22: checkpoints at 10:00, 10:10 and 10:20 only (state_checkpoint_min = 10).
+  EXPECT_EQ(count("SELECT last_minute_utc FROM engine_state"), 1718964000 + 20 * 60);
+  start();  // a restart: the checkpoint of 10:20, then 10:21 and 10:22 replayed from their stored rows
+  minute();
+  minute();
+  const auto resumed = doses();
+  ASSERT_FALSE(resumed.empty());
+
+  // The same 25 minutes without a restart, on a fresh database.
+  loop_.reset();
+  store_.reset();
+  for (const char* f : {"uvdose.db", "uvdose.db-wal", "uvdose.db-shm"}) fs::remove(dir_ / f);
+  clock_.set(UtcMillis(seconds(1718964000)));
+  start();
+  for (int i = 0; i < 25; ++i) minute();
+  EXPECT_EQ(doses(), resumed);
+}
+
+// A reload whose alert names a zone the body lacks is refused; the loop keeps the running
+// configuration and its doses (it once lost the accumulators and crashed at the next minute).
+TEST_F(MinuteLoopTest, ARefusedReloadKeepsTheDosesAndTheLoopRunning) {
+  start();
+  for (int i = 0; i < 3; ++i) minute();
+  const double before = snapshots_.load()->profiles.at(0).zones.at(0).total_jm2;
+  ASSERT_GT(before, 0);
+  const std::string bad = (dir_ / "bad.toml").string();
+  std::ofstream(bad) << config_text("", 0, "[[alert]]\nname = \"x\"\nprofile = \"walker\"\nzone = \"no_such_zone\"\nthreshold = 1\n");
+  auto cfg = config::load_daemon_config(bad);
+  ASSERT_TRUE(cfg) << cfg.message();
+  loop_->request_reload(*cfg);
+  minute();  // the reload is tried (and refused) after this minute
+  minute();
+  minute();
+  const auto snap = snapshots_.load();
+  ASSERT_EQ(snap->profiles.size(), 1u);
+  EXPECT_GT(snap->profiles.at(0).zones.at(0).total_jm2, before);
+  EXPECT_EQ(count("SELECT count(*) FROM minute"), 6);
+}
+
+// A profile in Pacific/Auckland next to the Zurich station: its daily dose turns at Auckland's
+// midnight (12:00Z in June, NZST), not at the station's, and its rows say which zone's day they are.
+TEST_F(MinuteLoopTest, AProfilesDayTurnsAtItsOwnMidnight) {
+  std::ofstream(dir_ / "auckland.toml") << R"(name = "Auckland"
+timezone = "Pacific/Auckland"
+skin_type = 2
+[[period]]
+name = "all day"
+start = "00:00"
+end = "24:00"
+posture = "standing"
+orientation = { mode = "fixed", bearing_deg = 0 }
+)";
+  clock_.set(UtcMillis(seconds(1718964000 + 118 * 60)));  // 2024-06-21T11:58Z: 23:58 in Auckland
+  start("", 0, "[[profile]]\nname = \"auckland\"\nfile = \"auckland.toml\"\n");
+  for (int i = 0; i < 4; ++i) minute();
+  const auto total = [this](const std::string& day) {
+    auto s = store_->connection().prepare(
+        "SELECT max(total_jm2), count(*), min(timezone), max(timezone) FROM daily_dose WHERE profile = 'auckland' AND local_day = ?");
+    s.bind(1, day);
+    s.step();
+    EXPECT_EQ(s.text(2), "Pacific/Auckland");
+    EXPECT_EQ(s.text(3), "Pacific/Auckland");
+    return s.real(0);
+  };
+  const double d21 = total("2024-06-21"), d22 = total("2024-06-22");
+  EXPECT_GT(d21, 0);  // 11:58 and 11:59Z
+  EXPECT_GT(d22, 0);  // 12:00 and 12:01Z, from zero
+  EXPECT_LT(d22, 1.5 * d21);
+  // The walker (Zurich) stays on the station's day.
+  EXPECT_EQ(count("SELECT count(DISTINCT local_day) FROM daily_dose WHERE profile = 'walker'"), 1);
+  const auto snap = snapshots_.load();
+  EXPECT_EQ(snap->profiles.at(1).local_day, "2024-06-22");
+  EXPECT_EQ(snap->profiles.at(1).timezone, "Pacific/Auckland");
+  EXPECT_EQ(snap->profiles.at(0).local_day, "2024-06-21");
+}
+
+}  // namespace
+}  // namespace uvdose::daemon
