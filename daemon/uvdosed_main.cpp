@@ -143,14 +143,21 @@ int run(const Options& opt) {
     spdlog::info("dashboard on http://{}:{}/", config->http.bind, server->port());
   }
   daemon::StopSignal stop;
+  // A minute's alerts reach the stream after the minute itself: the broker gives them the next
+  // ids (minute + 1, + 2, ...), so every event has its own id and Last-Event-ID resumes exactly.
+  std::vector<std::string> alert_events;
   loop.on_alert = [&](const store::AlertRow& a) {
     if (server)
-      events.post(a.time_utc_s, "alert", nlohmann::json{{"id", a.id}, {"rule", a.rule}, {"profile", a.profile},
-                                                      {"zone", a.zone}, {"message", a.message}}.dump());
+      alert_events.push_back(nlohmann::json{{"id", a.id}, {"rule", a.rule}, {"profile", a.profile}, {"zone", a.zone},
+                                            {"message", a.message}}.dump());
   };
   loop.on_iteration = [&](const daemon::Snapshot& s) {
     notifier.watchdog();
-    if (s.minute && server) events.post(s.minute->minute_utc_s, "minute", http::minute_event_json(s));
+    if (s.minute && server) {
+      events.post(s.minute->minute_utc_s, "minute", http::minute_event_json(s));
+      for (auto& e : alert_events) events.post(s.minute->minute_utc_s, "alert", std::move(e));
+    }
+    alert_events.clear();
     if (s.minute) {
       char status[200];
       std::snprintf(status, sizeof status, "minute %s UVI %.1f, %zu profile(s), %llu alert(s)",

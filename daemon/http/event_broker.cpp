@@ -7,6 +7,8 @@ void EventBroker::post(std::int64_t id, std::string type, std::string data) {
   {
     std::lock_guard lock(mutex_);
     bytes_ += data.size();
+    if (last_id_ != INT64_MIN && id <= last_id_) id = last_id_ + 1;
+    last_id_ = id;
     ring_.push_back(Event{next_sequence_++, id, std::move(type), std::move(data)});
     while (ring_.size() > 1 && (ring_.size() > capacity_ || bytes_ > capacity_bytes_)) {
       bytes_ -= ring_.front().data.size();

@@ -14,7 +14,7 @@ namespace uvdose::http {
 
 struct Event {
   std::uint64_t sequence = 0;  // position in the broker, strictly increasing
-  std::int64_t id = 0;         // the minute timestamp (unix seconds): the SSE id
+  std::int64_t id = 0;         // the SSE id: the minute timestamp (unix seconds), unique and increasing
   std::string type;            // "minute" or "alert"
   std::string data;            // JSON, one line
 };
@@ -28,6 +28,8 @@ class EventBroker {
   explicit EventBroker(std::size_t capacity = 2880, std::size_t capacity_bytes = 8u << 20)
       : capacity_(capacity), capacity_bytes_(capacity_bytes) {}
 
+  // Ids increase strictly so that a Last-Event-ID names one event: an id not above the last one
+  // (a minute's alerts posted with the minute's timestamp) becomes the last id + 1.
   void post(std::int64_t id, std::string type, std::string data);
   // Events with sequence > after_sequence; waits up to `wait` for one. Empty on timeout or shutdown.
   std::vector<Event> next(std::uint64_t after_sequence, std::chrono::milliseconds wait);
@@ -46,6 +48,7 @@ class EventBroker {
   std::condition_variable cv_;
   std::deque<Event> ring_;
   std::uint64_t next_sequence_ = 1;
+  std::int64_t last_id_ = INT64_MIN;
   bool shutdown_ = false;
 };
 

@@ -27,12 +27,15 @@ Statement& Statement::bind(int index, double v) {
   return *this;
 }
 Statement& Statement::bind(int index, std::string_view v) {
-  int rc = sqlite3_bind_text(stmt_.get(), index, v.data(), static_cast<int>(v.size()), SQLITE_TRANSIENT);
+  // An empty view may have no data pointer, which SQLite would bind as NULL: "" stays text.
+  int rc = sqlite3_bind_text(stmt_.get(), index, v.data() ? v.data() : "", static_cast<int>(v.size()), SQLITE_TRANSIENT);
   if (rc != SQLITE_OK) fail(db_, rc, "bind in " + sql_);
   return *this;
 }
 Statement& Statement::bind(int index, std::span<const std::byte> blob) {
-  int rc = sqlite3_bind_blob64(stmt_.get(), index, blob.data(), blob.size(), SQLITE_TRANSIENT);
+  // An empty blob has no data pointer, which SQLite would bind as NULL: bind a zero-length blob.
+  int rc = blob.empty() ? sqlite3_bind_zeroblob(stmt_.get(), index, 0)
+                        : sqlite3_bind_blob64(stmt_.get(), index, blob.data(), blob.size(), SQLITE_TRANSIENT);
   if (rc != SQLITE_OK) fail(db_, rc, "bind in " + sql_);
   return *this;
 }

@@ -3,9 +3,12 @@
 
 #include <spdlog/spdlog.h>
 
+#include <atomic>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <functional>
+#include <thread>
 #include <unistd.h>
 
 #include "engine/visibility/sampling.hpp"
@@ -92,7 +95,12 @@ Status store_cached_view_factors(const std::string& dir, const CacheKey& key, co
   std::filesystem::create_directories(dir, ec);
   if (ec) return make_error(dir + ": cannot create the view-factor cache directory: " + ec.message());
   const std::string final_path = path_for(dir, key);
-  const std::string tmp = final_path + ".tmp" + std::to_string(::getpid());
+  // A name of this call alone: threads of one process (and processes sharing the cache) never
+  // write into each other's temporary file, so each rename moves a whole entry into place.
+  static std::atomic<std::uint64_t> counter{0};
+  const std::string tmp = final_path + ".tmp" + std::to_string(::getpid()) + "." +
+                          std::to_string(std::hash<std::thread::id>{}(std::this_thread::get_id())) + "." +
+                          std::to_string(counter.fetch_add(1));
   {
     std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
     if (!out) return make_error(tmp + ": cannot open for writing");

@@ -47,7 +47,7 @@ TEST(EventBroker, EventsComeBackInPostOrderWithSequencesFromOne) {
   for (std::size_t i = 0; i < got.size(); ++i) EXPECT_EQ(got[i].sequence, i + 1);
   EXPECT_EQ(got[0].type, "minute");
   EXPECT_EQ(got[0].data, R"({"n":1})");
-  EXPECT_EQ(got[1].id, 60);
+  EXPECT_EQ(got[1].id, 61);  // an id not above the last one becomes the last + 1: ids stay unique
   EXPECT_EQ(got[1].type, "alert");
   EXPECT_EQ(got[1].data, R"({"rule":"uvi"})");
   EXPECT_EQ(got[2].id, 120);
@@ -76,20 +76,27 @@ TEST(EventBroker, ResumesAfterLastEventId) {
 }
 
 TEST(EventBroker, ResumeAfterAnAlertDoesNotSkipTheMinuteSharingItsId) {
-  // uvdosed posts a minute's alerts and then the minute itself, all with the minute's timestamp as
-  // the SSE id. A client that received the alert and lost the connection before the minute
-  // reconnects with Last-Event-ID = that timestamp; "each stream reads the events after its
-  // Last-Event-ID", so the minute must come.
-  // BUG (event_broker.cpp:32, with uvdosed_main.cpp:148/153): ids are not unique, and
-  // sequence_after_id resumes after the *last* event with that id, so the minute is lost.
-  GTEST_SKIP() << "known bug: SSE ids shared by an alert and its minute; resume skips the minute";
+  // An alert posted with its minute's timestamp, then the minute with the same timestamp. A
+  // client that received the alert and lost the connection before the minute reconnects with
+  // Last-Event-ID = the alert's id; "each stream reads the events after its Last-Event-ID", so
+  // the minute must come. (Shared ids once lost it: ids are now made unique and increasing.)
   EventBroker b;
   b.post(60, "minute", "{}");
   b.post(120, "alert", R"({"rule":"uvi"})");
   b.post(120, "minute", "{}");
-  const auto replay = b.next(b.sequence_after_id(120), kNow);
+  const auto all = b.next(0, kNow);
+  ASSERT_EQ(all.size(), 3u);
+  EXPECT_EQ(ids_of(all), (std::vector<std::int64_t>{60, 120, 121}));
+  const auto replay = b.next(b.sequence_after_id(all[1].id), kNow);
   ASSERT_EQ(replay.size(), 1u);
   EXPECT_EQ(replay[0].type, "minute");
+  // uvdosed's order (the minute, then its alerts) keeps the minute's own timestamp as its id.
+  EventBroker d;
+  d.post(60, "minute", "{}");
+  d.post(60, "alert", "{}");
+  d.post(60, "alert", "{}");
+  d.post(120, "minute", "{}");
+  EXPECT_EQ(ids_of(d.next(0, kNow)), (std::vector<std::int64_t>{60, 61, 62, 120}));
 }
 
 TEST(EventBroker, RingDropsTheOldestBeyondItsCount) {
@@ -237,13 +244,16 @@ TEST(EventBroker, ConcurrentPostersGetDistinctIncreasingSequences) {
   const auto all = b.next(0, kNow);
   ASSERT_EQ(all.size(), std::size_t(kPosters * kEach));
   std::vector<std::int64_t> last_id(kPosters, -1);
+  std::int64_t previous_id = -1;
   for (std::size_t i = 0; i < all.size(); ++i) {
     ASSERT_EQ(all[i].sequence, i + 1);
+    // Whatever the interleaving, ids come out unique and strictly increasing (SSE resumes by id).
+    ASSERT_GT(all[i].id, previous_id);
+    previous_id = all[i].id;
     const int p = std::stoi(all[i].data);
     ASSERT_GT(all[i].id, last_id[p]) << "poster " << p << "'s events out of order";
     last_id[p] = all[i].id;
   }
-  for (int p = 0; p < kPosters; ++p) EXPECT_EQ(last_id[p], p * kEach + kEach - 1);
   EXPECT_EQ(b.latest_sequence(), std::uint64_t(kPosters * kEach));
 }
 

@@ -221,9 +221,8 @@ TEST_F(SqliteTest, BlobsRoundTripEveryByteValue) {
 TEST_F(SqliteTest, EmptyBlobIsAnEmptyBlobNotNull) {
   // A span of no bytes (an empty std::vector's data() is nullptr) is still a value: a state BLOB
   // NOT NULL column must accept it, and a NULL must stay distinguishable from it.
-  // BUG (sqlite.cpp:34): sqlite3_bind_blob64 with a null pointer binds NULL, so an empty span
-  // (and likewise an empty default std::string_view at sqlite.cpp:30) is stored as NULL.
-  GTEST_SKIP() << "known bug: empty blob or default string_view binds NULL (sqlite.cpp:30, :34)";
+  // (sqlite3_bind_blob64 with a null pointer binds NULL, and so would an empty default
+  // std::string_view: this test found it.)
   auto c = open_rw();
   const std::vector<std::byte> none;
   auto sel = c.prepare("SELECT typeof(?), length(?), typeof(?)");

@@ -260,10 +260,8 @@ TEST(ViewFactorCache, ConcurrentWritersOfOneKeyAllSucceedAndReadersNeverMiss) {
   // Two PosedBody builds of the same body and occluders (two profiles, two threads) store the same
   // key. The header promises that readers never see half an entry; once one store has completed,
   // every load must find a whole entry, and every store must succeed.
-  // BUG (view_factor_cache.cpp:95): the temporary name is final_path + ".tmp" + getpid(), shared
-  // by every thread of the process, so writers truncate each other's temporary file and all but
-  // the first rename fail with ENOENT; a renamed inode can still be written by another thread.
-  GTEST_SKIP() << "known bug: threads of one process share the temporary file name (view_factor_cache.cpp:95)";
+  // (A temporary name shared by the threads of a process once made writers truncate each other's
+  // file and all but the first rename fail with ENOENT: this test found it.)
   TempDir dir;
   const std::size_t n = 200'000;  // 1.6 MB per entry: long enough writes to overlap
   const CacheKey key{0xabc, 0xdef};
