@@ -149,7 +149,7 @@ int run(const Options& opt) {
   loop.on_alert = [&](const store::AlertRow& a) {
     if (server)
       alert_events.push_back(nlohmann::json{{"id", a.id}, {"rule", a.rule}, {"profile", a.profile}, {"zone", a.zone},
-                                            {"message", a.message}}.dump());
+                                            {"message", a.message}}.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace));
   };
   loop.on_iteration = [&](const daemon::Snapshot& s) {
     notifier.watchdog();

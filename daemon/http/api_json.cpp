@@ -16,12 +16,14 @@ json optional_number(const std::optional<double>& v) { return v ? json(*v) : jso
 
 }  // namespace
 
+std::string json_text(const json& j) { return j.dump(-1, ' ', false, json::error_handler_t::replace); }
+
 void problem(httplib::Response& res, int status, const std::string& title, const std::string& detail,
              const std::string& instance) {
   json j = {{"type", "about:blank"}, {"title", title}, {"status", status}, {"detail", detail}};
   if (!instance.empty()) j["instance"] = instance;
   res.status = status;
-  res.set_content(j.dump(), "application/problem+json");
+  res.set_content(json_text(j), "application/problem+json");
 }
 
 std::string iso(std::int64_t unix_s) { return format_iso8601(UtcMillis(std::chrono::seconds(unix_s))); }
@@ -79,14 +81,14 @@ json alert_json(const store::AlertRow& a) {
 
 std::string current_json(const daemon::Snapshot& s) {
   json j = s.minute ? minute_json(*s.minute) : json(nullptr);
-  return j.dump();
+  return json_text(j);
 }
 
 std::string minute_event_json(const daemon::Snapshot& s) {
   json profiles = json::array();
   for (const auto& p : s.profiles) profiles.push_back(profile_json(p));
   json j = {{"minute", s.minute ? minute_json(*s.minute) : json(nullptr)}, {"profiles", profiles}};
-  return j.dump();
+  return json_text(j);
 }
 
 }  // namespace uvdose::http

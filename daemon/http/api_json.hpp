@@ -27,6 +27,10 @@ nlohmann::json profile_json(const daemon::ProfileSnapshot& p);
 nlohmann::json alert_json(const store::AlertRow& a);
 std::string iso(std::int64_t unix_s);  // ISO 8601 UTC text of a unix time
 
+// JSON text of a view. Request paths and parameters are echoed in answers and may hold any
+// bytes: invalid UTF-8 is replaced (U+FFFD) instead of throwing, so no answer can fail to render.
+std::string json_text(const nlohmann::json& j);
+
 // An error answer as application/problem+json; `instance` is the request path when known.
 void problem(httplib::Response& res, int status, const std::string& title, const std::string& detail,
              const std::string& instance = "");

@@ -50,7 +50,7 @@ std::shared_ptr<const std::string> ApiState::profiles_document(const std::shared
   }
   json list = json::array();
   for (const auto& p : s->profiles) list.push_back(profile_json(p));
-  auto text = std::make_shared<const std::string>(json{{"profiles", list}}.dump());
+  auto text = std::make_shared<const std::string>(json_text(json{{"profiles", list}}));
   std::lock_guard lock(profiles_mutex);
   profiles_of = s;
   profiles_text = text;
@@ -144,7 +144,7 @@ void register_api_routes(httplib::Server& svr, ApiState& state) {
               {"minutes_missing", s->minutes_missing},
               {"instruments", instruments},
               {"database", {{"pending_minutes", s->pending_commits}, {"error", s->database_error}}}};
-    res.set_content(j.dump(), "application/json");
+    res.set_content(json_text(j), "application/json");
   });
 
   svr.Get("/api/v1/current", [api](const httplib::Request& req, httplib::Response& res) {
@@ -160,7 +160,7 @@ void register_api_routes(httplib::Server& svr, ApiState& state) {
   svr.Get(R"(/api/v1/profiles/([^/]+))", [api](const httplib::Request& req, httplib::Response& res) {
     auto s = api->snapshots.load();
     for (const auto& p : s->profiles)
-      if (p.name == req.matches[1]) return res.set_content(profile_json(p).dump(), "application/json");
+      if (p.name == req.matches[1]) return res.set_content(json_text(profile_json(p)), "application/json");
     problem(res, 404, "Unknown profile", "no profile named '" + std::string(req.matches[1]) + "'", req.path);
   });
 
@@ -220,7 +220,7 @@ void register_api_routes(httplib::Server& svr, ApiState& state) {
     for (const auto& r : rows) minutes.push_back(minute_json(r));
     json j = {{"from", iso(from)}, {"to", iso(to)}, {"limit", limit}, {"offset", offset},
               {"count", rows.size()}, {"next_offset", more ? json(offset + limit) : json(nullptr)}, {"minutes", minutes}};
-    res.set_content(j.dump(), "application/json");
+    res.set_content(json_text(j), "application/json");
   });
 
   svr.Get("/api/v1/export.csv", [api, range](const httplib::Request& req, httplib::Response& res) {
@@ -291,7 +291,7 @@ void register_api_routes(httplib::Server& svr, ApiState& state) {
                       {"direct_jm2", d.direct_jm2}, {"diffuse_jm2", d.diffuse_jm2}, {"reflected_jm2", d.reflected_jm2},
                       {"total_jm2", d.total_jm2}, {"max_total_jm2", d.max_total_jm2}, {"sed", d.total_jm2 / 100.0}});
     }
-    res.set_content(json{{"from", from}, {"to", to}, {"doses", rows}}.dump(), "application/json");
+    res.set_content(json_text(json{{"from", from}, {"to", to}, {"doses", rows}}), "application/json");
   });
 
   svr.Get("/api/v1/alerts", [api](const httplib::Request& req, httplib::Response& res) {
@@ -306,7 +306,7 @@ void register_api_routes(httplib::Server& svr, ApiState& state) {
     if (!db) return;
     json list = json::array();
     for (const auto& a : db->alerts(static_cast<int>(limit), active)) list.push_back(alert_json(a));
-    res.set_content(json{{"alerts", list}}.dump(), "application/json");
+    res.set_content(json_text(json{{"alerts", list}}), "application/json");
   });
 
   svr.Post(R"(/api/v1/alerts/([0-9]+)/acknowledge)", [api](const httplib::Request& req, httplib::Response& res) {
@@ -323,7 +323,7 @@ void register_api_routes(httplib::Server& svr, ApiState& state) {
     } catch (const store::SqliteError& e) {
       return problem(res, 503, "Database unavailable", e.what(), req.path);
     }
-    res.set_content(json{{"id", *id}, {"acknowledged", true}}.dump(), "application/json");
+    res.set_content(json_text(json{{"id", *id}, {"acknowledged", true}}), "application/json");
   });
 
   svr.Get("/api/v1/events", [api](const httplib::Request& req, httplib::Response& res) {

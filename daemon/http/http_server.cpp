@@ -77,6 +77,15 @@ class BoundedPool final : public httplib::TaskQueue {
   bool shutdown_ = false;
 };
 
+// The answer of last resort: no allocation of JSON, no request text.
+void bare_500(httplib::Response& res) noexcept {
+  try {
+    res.status = 500;
+    res.set_content("internal error\n", "text/plain");
+  } catch (...) {
+  }
+}
+
 }  // namespace
 
 struct HttpServer::Impl {
@@ -103,31 +112,46 @@ void HttpServer::configure() {
   svr.set_keep_alive_timeout(5);
   svr.set_payload_max_length(64 * 1024);
 
+  // No request may end the process: each handler the server runs outside a route (where httplib's
+  // exception handler does not reach) answers a bare 500 if writing its answer fails.
   svr.set_pre_routing_handler([state](const httplib::Request& req, httplib::Response& res) {
-    const bool api = req.path.rfind("/api/", 0) == 0 || req.path == "/metrics";
-    if (api && !state->readable(req)) {
-      problem(res, 401, "Unauthorized", "this server needs the access token (Authorization: Bearer ...)", req.path);
+    try {
+      const bool api = req.path.rfind("/api/", 0) == 0 || req.path == "/metrics";
+      if (api && !state->readable(req)) {
+        problem(res, 401, "Unauthorized", "this server needs the access token (Authorization: Bearer ...)", req.path);
+        return httplib::Server::HandlerResponse::Handled;
+      }
+      return httplib::Server::HandlerResponse::Unhandled;
+    } catch (...) {
+      bare_500(res);
       return httplib::Server::HandlerResponse::Handled;
     }
-    return httplib::Server::HandlerResponse::Unhandled;
   });
   svr.set_exception_handler([](const httplib::Request& req, httplib::Response& res, std::exception_ptr ep) {
-    std::string what = "internal error";
+    // The details go to the log only: an answer never echoes SQL or exception text.
+    std::string what = "unknown exception";
     try {
       std::rethrow_exception(ep);
     } catch (const std::exception& e) {
       what = e.what();
     } catch (...) {
     }
-    spdlog::error("http {} {}: {}", req.method, req.path, what);
-    problem(res, 500, "Internal Server Error", what, req.path);
+    try {
+      spdlog::error("http {} {}: {}", req.method, req.path, what);
+      problem(res, 500, "Internal Server Error", "the request failed inside the server; the log says why", req.path);
+    } catch (...) {
+      bare_500(res);
+    }
   });
   svr.set_error_handler([](const httplib::Request& req, httplib::Response& res) {
     if (!res.body.empty()) return;
     const int status = res.status;
-    problem(res, status, status == 404 ? "Not Found" : status == 405 ? "Method Not Allowed" : "Request Error",
-            "no resource here for " + req.method + " " + req.path,
-            req.path);
+    try {
+      problem(res, status, status == 404 ? "Not Found" : status == 405 ? "Method Not Allowed" : "Request Error",
+              "no resource here for " + req.method + " " + req.path, req.path);
+    } catch (...) {
+      bare_500(res);
+    }
   });
 
   register_api_routes(svr, *state);

@@ -248,6 +248,12 @@ TEST_F(HttpApiTest, HostileRequestsGet4xxAndTheServerSurvives) {
   EXPECT_EQ(raw_status("GET /api/v1/history?limit=-1&offset=-9 HTTP/1.1\r\nHost: x\r\n\r\n") / 100, 4);
   EXPECT_EQ(raw_status("DELETE /api/v1/status HTTP/1.1\r\nHost: x\r\n\r\n") / 100, 4);
   EXPECT_EQ(raw_status("garbage\r\n\r\n") / 100, 4);
+  // Paths that decode to invalid UTF-8 are echoed in the problem details: they once ended the
+  // process (nlohmann::json type_error 316 inside the error and auth handlers), before any token.
+  for (const char* path : {"/%FF", "/api/%FF", "/metrics%FF", "/\xff", "/api/v1/profiles/%C3%28", "/api/v1/status%80"})
+    EXPECT_EQ(raw_status(std::string("GET ") + path + " HTTP/1.1\r\nHost: x\r\n\r\n") / 100, 4) << path;
+  EXPECT_EQ(raw_status("POST /api/v1/alerts/1/%C3%28 HTTP/1.1\r\nHost: x\r\nContent-Length: 0\r\n\r\n") / 100, 4);
+  EXPECT_EQ(raw_status("GET /api/v1/profiles/%FF HTTP/1.1\r\nHost: x\r\nAuthorization: Bearer 0123456789abcdef0123\r\n\r\n") / 100, 4);
   auto r = client_->Get("/api/v1/status");
   ASSERT_TRUE(r);
   EXPECT_EQ(r->status, 200);
