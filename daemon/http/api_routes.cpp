@@ -208,7 +208,11 @@ void register_api_routes(httplib::Server& svr, ApiState& state) {
     }
     if (req.has_param("offset")) {
       auto v = parse_int(req.get_param_value("offset"));
-      if (!v || *v < 0) return problem(res, 400, "Bad parameter", "offset: a non-negative integer", req.path);
+      // Bounded so that offset + limit stays far inside the store's int: a larger offset once
+      // wrapped to the first page (2^31) or a negative next_offset (2^63 - 1).
+      constexpr long kMaxOffset = 1'000'000'000;  // some 1,900 years of minutes
+      if (!v || *v < 0 || *v > kMaxOffset)
+        return problem(res, 400, "Bad parameter", "offset: an integer in [0, " + std::to_string(kMaxOffset) + "]", req.path);
       offset = *v;
     }
     auto db = api->reader(res);

@@ -109,16 +109,20 @@ Status MinuteLoop::build_profiles(std::map<std::string, std::unique_ptr<dose::Do
   // Accepted: kept doses, day and rate bookkeeping of the profiles that stay.
   for (auto& rt : built) {
     auto kept = keep.find(rt.ref.name);
+    bool doses_kept = false;
     if (kept != keep.end() && kept->second) {
-      if (rt.exposure->check_state(*kept->second))
+      if (rt.exposure->check_state(*kept->second)) {
         rt.accumulator = std::move(kept->second);
-      else
+        doses_kept = true;
+      } else {
         spdlog::warn("profile {}: body changed with the new configuration; dose restarts", rt.ref.name);
+      }
     }
     for (auto& old : profiles_) {
-      if (old.ref.name != rt.ref.name) continue;
-      // The day is kept only with the doses of that day, and only in the same zone.
-      if (rt.accumulator->additions() > 0 && old.ref.profile.timezone == rt.ref.profile.timezone) rt.lane.day = old.lane.day;
+      if (old.ref.name != rt.ref.name || !doses_kept) continue;
+      // The day and the rate windows go on only with the doses they describe, in the same zone.
+      if (old.ref.profile.timezone != rt.ref.profile.timezone) continue;
+      rt.lane.day = old.lane.day;
       rt.recent_increment_jm2 = std::move(old.recent_increment_jm2);
       rt.last_total_jm2 = std::move(old.last_total_jm2);
     }

@@ -129,6 +129,11 @@ void MinuteLoop::replay_stored_minutes() {
       pipeline::MinutePipeline::add(rt.lane, minute);
     }
     if (!rows.empty()) spdlog::info("profile {}: replayed {} stored minute(s)", rt.ref.name, rows.size());
+    // The next minute's increment is measured from today's restored total, not from zero (the
+    // first rate after a restart was once the whole day's dose per minute).
+    rt.last_total_jm2.clear();
+    rt.recent_increment_jm2.clear();
+    for (const auto& z : rt.accumulator->all_zone_doses()) rt.last_total_jm2[z.zone] = z.mean.total_jm2();
   }
 }
 

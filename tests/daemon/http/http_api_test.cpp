@@ -156,6 +156,13 @@ TEST_F(HttpApiTest, HistoryIsPagedAndRangesAreChecked) {
   expect_problem(client_->Get("/api/v1/history?limit=-5"), 400);
   expect_problem(client_->Get("/api/v1/history?limit=99999999"), 400);
   expect_problem(client_->Get("/api/v1/history?offset=-1"), 400);
+  // Offsets past int: 2^31 once returned the first page, 2^63 - 1 a negative next_offset.
+  expect_problem(client_->Get("/api/v1/history?offset=2147483648"), 400);
+  expect_problem(client_->Get("/api/v1/history?offset=9223372036854775807"), 400);
+  expect_problem(client_->Get("/api/v1/history?offset=99999999999999999999"), 400);
+  r = client_->Get("/api/v1/history?from=2024-06-21T10:00:00Z&to=2024-06-21T11:00:00Z&limit=2&offset=1000000000");
+  ASSERT_TRUE(r && r->status == 200);
+  EXPECT_EQ(json::parse(r->body)["count"], 0);
   r = client_->Get("/api/v1/export.csv?from=2024-06-21&to=2024-06-22");
   ASSERT_TRUE(r && r->status == 200);
   EXPECT_EQ(std::count(r->body.begin(), r->body.end(), '\n'), 6);

@@ -269,5 +269,22 @@ orientation = { mode = "fixed", bearing_deg = 0 }
   EXPECT_EQ(snap->profiles.at(0).local_day, "2024-06-21");
 }
 
+// The rate (and so the time to a threshold) after a restart is a minute's increment: once it was
+// the whole day's total restored from the checkpoint, as if received in one minute.
+TEST_F(MinuteLoopTest, RateAfterARestartIsTheMinutesIncrementNotTheDaysTotal) {
+  start();
+  for (int i = 0; i < 12; ++i) minute();
+  const auto before = snapshots_.load()->profiles.at(0).zones.at(0);
+  ASSERT_GT(before.rate_jm2_per_min, 0);
+  ASSERT_GT(before.total_jm2, 10 * before.rate_jm2_per_min * 0.5);
+  start();
+  minute();
+  const auto after = snapshots_.load()->profiles.at(0).zones.at(0);
+  EXPECT_GT(after.total_jm2, before.total_jm2);
+  EXPECT_GT(after.rate_jm2_per_min, 0);
+  EXPECT_LT(after.rate_jm2_per_min, 2 * before.rate_jm2_per_min) << "total " << after.total_jm2;
+  EXPECT_NEAR(after.rate_jm2_per_min, after.total_jm2 - before.total_jm2, 1e-9 * after.total_jm2);
+}
+
 }  // namespace
 }  // namespace uvdose::daemon
