@@ -25,6 +25,7 @@ add_executable(daemon_tests
   daemon/store/sqlite_test.cpp
   daemon/alerts/delivery_test.cpp
   daemon/alerts/alert_rules_test.cpp
+  daemon/config/daemon_config_test.cpp
   daemon/process/process_test.cpp
   daemon/http/http_api_test.cpp
   daemon/http/event_broker_test.cpp

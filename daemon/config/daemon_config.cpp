@@ -2,6 +2,12 @@
 // through the drivers' own parser; profiles through the engine's profile parser.
 #include "daemon/config/daemon_config.hpp"
 
+#include <arpa/inet.h>
+#include <netinet/in.h>
+
+#include <algorithm>
+#include <cctype>
+
 #include <cmath>
 #include <filesystem>
 #include <set>
@@ -54,10 +60,6 @@ void parse_storage(TomlReader r, StorageSettings& s, const std::string& file) {
   r.finish();
 }
 
-bool is_loopback(const std::string& host) {
-  return host == "127.0.0.1" || host == "::1" || host == "localhost" || host.rfind("127.", 0) == 0;
-}
-
 void parse_http(TomlReader r, HttpSettings& s, const std::string& file) {
   s.enabled = r.boolean("enabled", s.enabled);
   s.bind = r.string("bind", s.bind);
@@ -65,13 +67,30 @@ void parse_http(TomlReader r, HttpSettings& s, const std::string& file) {
   s.token = r.string("token", s.token);
   s.threads = static_cast<int>(r.integer("threads", s.threads, 1, 256));
   s.static_dir = resolve(file, r.string("static_dir", ""));
+  // A token is a secret: blank or short ones are refused wherever the server binds.
+  if (!s.token.empty() && !usable_token(s.token))
+    r.fail("token", "a token needs at least 16 characters and no spaces");
   // Anything but loopback is reachable from the network: refuse it without a token.
-  if (!is_loopback(s.bind) && s.token.size() < 16)
+  if (!is_loopback_bind(s.bind) && s.token.empty())
     r.fail("bind", "binding " + s.bind + " requires http.token (at least 16 characters)");
   r.finish();
 }
 
 }  // namespace
+
+bool is_loopback_bind(const std::string& host) {
+  if (host == "localhost") return true;
+  in_addr v4{};
+  if (::inet_pton(AF_INET, host.c_str(), &v4) == 1) return (ntohl(v4.s_addr) >> 24) == 127;  // 127.0.0.0/8
+  in6_addr v6{};
+  if (::inet_pton(AF_INET6, host.c_str(), &v6) == 1) return IN6_IS_ADDR_LOOPBACK(&v6);
+  return false;  // a host name other than localhost may resolve anywhere
+}
+
+bool usable_token(const std::string& token) {
+  if (token.size() < 16) return false;
+  return std::none_of(token.begin(), token.end(), [](unsigned char c) { return std::isspace(c) || std::iscntrl(c); });
+}
 
 double threshold_jm2(const AlertRule& rule, int skin_type) {
   switch (rule.unit) {

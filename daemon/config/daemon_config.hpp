@@ -103,6 +103,12 @@ Result<DaemonConfig> load_daemon_config(const std::string& path);
 exposure::MannequinBodySettings body_settings(const DaemonConfig& config);
 Result<DaemonConfig> parse_daemon_config(const toml::table& root, const std::string& file);
 
+// The one definition of a loopback bind: "localhost", an IPv4 address in 127.0.0.0/8 or ::1
+// (parsed, so "127.evil.example" is not one). The configuration check and the server both use it.
+bool is_loopback_bind(const std::string& host);
+// A token of at least 16 characters, none of them blank or control.
+bool usable_token(const std::string& token);
+
 // A dose threshold in J/m2 for a skin type (unit med_fraction uses the type's MED).
 double threshold_jm2(const AlertRule& rule, int skin_type);
 

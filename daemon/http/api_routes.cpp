@@ -60,14 +60,19 @@ std::shared_ptr<const std::string> ApiState::profiles_document(const std::shared
 bool ApiState::authorized(const httplib::Request& req) const {
   const auto& token = options.http.token;
   if (token.empty()) return false;
-  if (req.get_header_value("Authorization") == "Bearer " + token) return true;
-  return req.has_param("token") && req.get_param_value("token") == token;
+  // Compared in constant time: how long a wrong guess takes says nothing of the token.
+  const auto same = [&token](const std::string& given) {
+    unsigned char diff = given.size() == token.size() ? 0 : 1;
+    for (std::size_t i = 0; i < given.size(); ++i) diff |= static_cast<unsigned char>(given[i] ^ token[i % token.size()]);
+    return diff == 0;
+  };
+  const std::string header = req.get_header_value("Authorization");
+  if (header.rfind("Bearer ", 0) == 0 && same(header.substr(7))) return true;
+  return req.has_param("token") && same(req.get_param_value("token"));
 }
 
 bool ApiState::readable(const httplib::Request& req) const {
-  const auto& b = options.http.bind;
-  const bool loopback = b == "127.0.0.1" || b == "::1" || b == "localhost";
-  return loopback || authorized(req);
+  return config::is_loopback_bind(options.http.bind) || authorized(req);
 }
 
 std::optional<store::Store> ApiState::reader(httplib::Response& res) {

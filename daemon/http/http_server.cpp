@@ -111,6 +111,12 @@ void HttpServer::configure() {
   svr.set_write_timeout(5, 0);
   svr.set_keep_alive_timeout(5);
   svr.set_payload_max_length(64 * 1024);
+  // SO_REUSEADDR only: httplib's default adds SO_REUSEPORT, with which a second uvdosed on the
+  // same port binds too and the kernel splits the requests between two stations.
+  svr.set_socket_options([](socket_t sock) {
+    int yes = 1;
+    ::setsockopt(sock, SOL_SOCKET, SO_REUSEADDR, &yes, sizeof(yes));
+  });
 
   // No request may end the process: each handler the server runs outside a route (where httplib's
   // exception handler does not reach) answers a bare 500 if writing its answer fails.

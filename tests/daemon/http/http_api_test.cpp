@@ -266,5 +266,26 @@ TEST_F(HttpApiTest, HostileRequestsGet4xxAndTheServerSurvives) {
   EXPECT_EQ(r->status, 200);
 }
 
+// A second daemon on a port in use is a start-up error: with httplib's default SO_REUSEPORT it
+// bound as well and the kernel split the requests between the two.
+TEST_F(HttpApiTest, ASecondServerOnTheSamePortIsRefused) {
+  ServerOptions o;
+  o.http.bind = "127.0.0.1";
+  o.http.port = server_->port();
+  o.http.token = "0123456789abcdef0123";
+  o.database_path = db_;
+  EventBroker own_events;  // stop() shuts its broker down: not the first server's
+  HttpServer second(o, snapshots_, own_events, MapRenderer{});
+  const Status s = second.start();
+  EXPECT_FALSE(s);
+  if (!s) {
+    EXPECT_NE(s.message().find(std::to_string(server_->port())), std::string::npos) << s.message();
+  }
+  second.stop();
+  auto r = client_->Get("/api/v1/status");
+  ASSERT_TRUE(r);
+  EXPECT_EQ(r->status, 200);
+}
+
 }  // namespace
 }  // namespace uvdose::http
