@@ -3,8 +3,30 @@
 
 #include <cmath>
 #include <sstream>
+#include <utility>
+
+#include "common/units.hpp"
 
 namespace uvdose::drivers {
+namespace {
+
+// The physical range of an irradiance role's calibrated value, in its unit, where the channel
+// sets no bounds of its own: a checksum-valid 1e300 or a float register's 6.8e38 is a device or
+// transfer error and must never become a measured minute. Volts are not irradiance yet.
+std::optional<std::pair<double, double>> physical_range(ChannelRole role, ChannelUnit unit) {
+  if (role == ChannelRole::other) return std::nullopt;
+  double per_wm2 = 1;
+  switch (unit) {
+    case ChannelUnit::wm2: per_wm2 = 1; break;
+    case ChannelUnit::mwm2: per_wm2 = 1000; break;
+    case ChannelUnit::uvi: per_wm2 = units::kUviPerWm2; break;
+    case ChannelUnit::med_per_hour: per_wm2 = 1 / units::kWm2PerMedPerHour; break;
+    case ChannelUnit::volt: return std::nullopt;
+  }
+  return std::pair{units::kMinPlausibleWm2 * per_wm2, units::kMaxPlausibleWm2 * per_wm2};
+}
+
+}  // namespace
 
 ChannelReading ChannelEvaluator::failed(ChannelStatus status, std::string detail) const {
   ChannelReading r;
@@ -42,6 +64,12 @@ ChannelReading ChannelEvaluator::evaluate(double raw, const std::string& raw_key
     r.status = ChannelStatus::out_of_range;
     detail << r.value << " outside [" << spec_.valid_min.value_or(-INFINITY) << ", "
            << spec_.valid_max.value_or(INFINITY) << "]";
+    r.detail = detail.str();
+  } else if (const auto range = physical_range(spec_.role, r.unit);
+             range && (r.value < range->first || r.value > range->second)) {
+    r.status = ChannelStatus::out_of_range;
+    detail << r.value << " outside the physical range [" << range->first << ", " << range->second << "] "
+           << to_string(r.unit);
     r.detail = detail.str();
   } else if (spec_.stale_after_s > 0 && unchanged_s >= spec_.stale_after_s) {
     r.status = ChannelStatus::stale;

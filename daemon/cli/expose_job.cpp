@@ -82,7 +82,8 @@ Result<std::optional<double>> field_value(const std::vector<std::string>& fields
 }
 
 struct Counters {
-  long records = 0, outdoors = 0, missing = 0, invalid = 0, clipped = 0, low_sun = 0, diffuse_modelled = 0;
+  long records = 0, outdoors = 0, missing = 0, invalid = 0, out_of_range = 0, clipped = 0, low_sun = 0, diffuse_modelled = 0;
+  std::string first_out_of_range;  // where the first one was, for the warning
 };
 
 nlohmann::json zone_json(const dose::ZoneDose& z, int skin_type) {
@@ -263,6 +264,7 @@ int run_expose(const ExposeOptions& opt, const ExposeDependencies& deps, std::os
     }
     if (components.flags & sky::kFlagMissing) ++n.missing;
     if (components.flags & sky::kFlagInvalidInput) ++n.invalid;
+    if ((components.flags & sky::kFlagOutOfRange) && n.out_of_range++ == 0) n.first_out_of_range = where;
     if (components.flags & sky::kFlagNegativeClipped) ++n.clipped;
     if (components.flags & sky::kFlagLowSun) ++n.low_sun;
     if (components.flags & sky::kFlagDiffuseFromFraction) ++n.diffuse_modelled;
@@ -283,7 +285,7 @@ int run_expose(const ExposeOptions& opt, const ExposeDependencies& deps, std::os
   nlohmann::json total_json = {{"days", days},
                                {"records", n.records},
                                {"exposed_minutes", n.outdoors},
-                               {"flagged", {{"missing", n.missing}, {"invalid", n.invalid}, {"negative_clipped", n.clipped},
+                               {"flagged", {{"missing", n.missing}, {"invalid", n.invalid}, {"out_of_range", n.out_of_range}, {"negative_clipped", n.clipped},
                                             {"low_sun", n.low_sun}, {"diffuse_from_fraction", n.diffuse_modelled}}},
                                {"zones", std::move(total_zones)}};
   daily_json << "\n ],\n \"total\": " << total_json.dump() << "\n}\n";
@@ -305,8 +307,13 @@ int run_expose(const ExposeOptions& opt, const ExposeDependencies& deps, std::os
 
   out << fmt::format("Profile: {} (skin type {}, MED {:.0f} J/m2), zone {}\n", prof.name, skin_type,
                      dose::skin_type_med_jm2(skin_type), prof.timezone);
-  out << fmt::format("Records: {}  outdoors: {} min  days: {}  missing: {}  invalid: {}  clipped: {}  low sun: {}\n",
-                     n.records, n.outdoors, days, n.missing, n.invalid, n.clipped, n.low_sun);
+  out << fmt::format("Records: {}  outdoors: {} min  days: {}  missing: {}  invalid: {}  out of range: {}  clipped: {}  low sun: {}\n",
+                     n.records, n.outdoors, days, n.missing, n.invalid, n.out_of_range, n.clipped, n.low_sun);
+  if (n.out_of_range > 0)
+    err << fmt::format("uvdose expose: warning: {} record(s) outside the physical range of erythemal UV ({} to {} W/m2) "
+                       "were not dosed, the first at {}; is --unit right (the file's unit is taken as {})?\n",
+                       n.out_of_range, sky::kMinPlausibleWm2, sky::kMaxPlausibleWm2, n.first_out_of_range,
+                       sky::to_string(opt.unit));
   if (n.missing > 0 && columns->diffuse < 0 && columns->direct_normal < 0 && !opt.diffuse_fraction)
     out << "Note: only global is measured; give --diffuse-fraction to split it into direct and diffuse.\n";
   out << fmt::format("{:<20} {:>12} {:>8} {:>8} {:>12} {:>7} {:>7} {:>7}\n", "zone", "mean J/m2", "SED", "% MED",

@@ -15,6 +15,7 @@ enum ComponentFlag : std::uint32_t {
   kFlagDirectDerived = 1u << 4,     // E_b = (E_g - E_d) / cos z (no direct-normal sensor)
   kFlagNight = 1u << 5,             // sun below the horizon: E_b = 0
   kFlagMissing = 1u << 6,           // no usable measurement this minute: no dose added
+  kFlagOutOfRange = 1u << 7,        // a reading outside the physical range of erythemal UV rejected
 };
 
 struct Components {

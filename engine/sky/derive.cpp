@@ -52,6 +52,14 @@ Components derive_components(const Measurements& readings, double zenith_deg, co
       return c;
     }
   }
+  for (const auto* r : all) {
+    if (!r->has_value()) continue;
+    const double wm2 = to_wm2(**r, options.unit);
+    if (wm2 < kMinPlausibleWm2 || wm2 > kMaxPlausibleWm2) {
+      c.flags = kFlagOutOfRange | kFlagMissing;
+      return c;
+    }
+  }
   if (!std::isfinite(zenith_deg)) {
     c.flags = kFlagInvalidInput | kFlagMissing;
     return c;

@@ -135,5 +135,39 @@ TEST(Names, EnumsRoundTripThroughText) {
   EXPECT_FALSE(channel_status_from_string("fine"));
 }
 
+// Without bounds of its own, an irradiance channel still has the physical range of erythemal UV:
+// a checksum-valid 1e300 on a serial line or a float register's 6.8e38 is out_of_range, never a
+// measured minute. A channel's own bounds narrow it; channels of role `other` keep any value.
+TEST(ChannelEvaluator, IrradianceRolesHaveAPhysicalRangeByDefault) {
+  ChannelSpec spec;
+  spec.name = "g";
+  spec.role = ChannelRole::global;
+  spec.unit = ChannelUnit::wm2;
+  ChannelEvaluator e(spec);
+  int t = 0;
+  for (double bad : {1e300, 6.8e38, 200.0, 1.6, -0.5}) {
+    const auto r = e.evaluate(bad, std::to_string(t), at(t), std::nullopt, 300);
+    ++t;
+    EXPECT_EQ(r.status, ChannelStatus::out_of_range) << bad;
+    EXPECT_NE(r.detail.find("physical range"), std::string::npos) << r.detail;
+  }
+  for (double good : {-0.0003, 0.0, 0.25, 1.45}) {
+    EXPECT_EQ(e.evaluate(good, std::to_string(t), at(t), std::nullopt, 300).status, ChannelStatus::ok) << good;
+    ++t;
+  }
+  spec.unit = ChannelUnit::mwm2;
+  ChannelEvaluator mw(spec);
+  EXPECT_EQ(mw.evaluate(250, "a", at(0), std::nullopt, 300).status, ChannelStatus::ok);
+  EXPECT_EQ(mw.evaluate(2000, "b", at(1), std::nullopt, 300).status, ChannelStatus::out_of_range);
+  spec.unit = ChannelUnit::med_per_hour;
+  ChannelEvaluator med(spec);
+  EXPECT_EQ(med.evaluate(20, "a", at(0), std::nullopt, 300).status, ChannelStatus::ok);   // 1.17 W/m2
+  EXPECT_EQ(med.evaluate(30, "b", at(1), std::nullopt, 300).status, ChannelStatus::out_of_range);
+  spec.role = ChannelRole::other;
+  spec.unit = ChannelUnit::wm2;
+  ChannelEvaluator other(spec);
+  EXPECT_EQ(other.evaluate(1e300, "a", at(0), std::nullopt, 300).status, ChannelStatus::ok);
+}
+
 }  // namespace
 }  // namespace uvdose::drivers

@@ -236,5 +236,34 @@ TEST_F(ExposeJob, InputErrorsNameTheFileLineAndColumn) {
   EXPECT_EQ(j["total"]["exposed_minutes"], 1);
 }
 
+// A mW/m2 file read as W/m2 (200 "W/m2" at noon) is refused minute by minute, never dosed: once
+// it gave the nose 1,087 J/m2 in two minutes. The same file with --unit mw/m2 doses normally.
+TEST_F(ExposeJob, ReadingsOutsideThePhysicalRangeAreNotDosedAndTheUnitIsQuestioned) {
+  const std::string head = "time,global,diffuse\n";
+  write(dir_ / "mw.csv", head + "2024-06-21T10:00:00Z,200,80\n2024-06-21T10:01:00Z,201,81\n2024-06-21T10:02:00Z,1e300,0.05\n");
+  auto o = options("mw");
+  o.irradiance_path = (dir_ / "mw.csv").string();
+  std::ostringstream out, err;
+  ASSERT_EQ(run_expose(o, {analytic_provider(), {}}, out, err), 0) << err.str();
+  auto j = read_json(dir_ / "mw" / "daily_zone_doses.json");
+  EXPECT_EQ(j["total"]["flagged"]["out_of_range"], 3);
+  EXPECT_EQ(j["total"]["exposed_minutes"], 0);
+  for (const auto& z : j["total"]["zones"]) EXPECT_EQ(z["total_jm2"], 0.0) << z["zone"];
+  EXPECT_NE(err.str().find("3 record(s) outside the physical range"), std::string::npos) << err.str();
+  EXPECT_NE(err.str().find("mw.csv:2"), std::string::npos) << err.str();
+  EXPECT_NE(err.str().find("is --unit right"), std::string::npos) << err.str();
+
+  write(dir_ / "mw_ok.csv", head + "2024-06-21T10:00:00Z,200,80\n2024-06-21T10:01:00Z,201,81\n");
+  auto ok = options("mw_ok");
+  ok.irradiance_path = (dir_ / "mw_ok.csv").string();
+  ok.unit = sky::IrradianceUnit::mwm2;
+  std::ostringstream out2, err2;
+  ASSERT_EQ(run_expose(ok, {analytic_provider(), {}}, out2, err2), 0) << err2.str();
+  j = read_json(dir_ / "mw_ok" / "daily_zone_doses.json");
+  EXPECT_EQ(j["total"]["flagged"]["out_of_range"], 0);
+  EXPECT_EQ(j["total"]["exposed_minutes"], 2);
+  EXPECT_TRUE(err2.str().empty()) << err2.str();
+}
+
 }  // namespace
 }  // namespace uvdose::cli

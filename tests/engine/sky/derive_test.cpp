@@ -159,5 +159,22 @@ TEST(SkyDerive, GlobalAloneIsMissingUnlessADiffuseFractionIsGiven) {
   EXPECT_NEAR(implied_global_wm2(f, 60), 0.2, 1e-16);
 }
 
+// A reading outside the physical range of erythemal UV is an instrument, unit or transfer error:
+// the minute is missing, not dosed (a checksum-valid 1e300 once became 6e301 J/m2 a day).
+TEST(SkyDerive, ReadingsOutsideThePhysicalRangeMakeTheMinuteMissing) {
+  for (double bad : {1e300, 6.8e38, 200.0, 1.51, -0.02}) {
+    const auto c = derive_components({.global = bad, .diffuse = 0.1}, 30);
+    EXPECT_EQ(c.flags, kFlagOutOfRange | kFlagMissing) << bad;
+    EXPECT_EQ(c.global_wm2, 0) << bad;
+    const auto d = derive_components({.global = 0.2, .diffuse = 0.1, .reflected = bad}, 30);
+    EXPECT_EQ(d.flags, kFlagOutOfRange | kFlagMissing) << "reflected " << bad;
+  }
+  // The night offset and the highest UV on Earth pass; so do 200 mW/m2 in their unit.
+  EXPECT_FALSE(derive_components({.global = -0.0003, .diffuse = -0.0001}, 100).flags & kFlagOutOfRange);
+  EXPECT_FALSE(derive_components({.global = 1.4, .diffuse = 0.6}, 5).flags & kFlagOutOfRange);
+  EXPECT_FALSE(derive_components({.global = 200, .diffuse = 80}, 30, {.unit = IrradianceUnit::mwm2}).flags & kFlagOutOfRange);
+  EXPECT_TRUE(derive_components({.global = 61, .diffuse = 20}, 30, {.unit = IrradianceUnit::uvi}).flags & kFlagOutOfRange);
+}
+
 }  // namespace
 }  // namespace uvdose::sky
