@@ -3,6 +3,7 @@
 #pragma once
 
 #include <chrono>
+#include <cstdint>
 #include <optional>
 #include <string>
 #include <string_view>
@@ -31,6 +32,11 @@ std::string format_iso8601(UtcMillis utc, std::chrono::minutes offset = std::chr
 // Seconds since 1970-01-01T00:00:00Z as a double (microsecond resolution over 1900-2100).
 inline double to_unix_seconds(UtcMillis t) {
   return std::chrono::duration<double>(t.time_since_epoch()).count();
+}
+
+// Whole seconds since 1970-01-01T00:00:00Z (truncated): the key of a stored minute.
+inline std::int64_t to_unix_whole_seconds(UtcMillis t) {
+  return std::chrono::duration_cast<std::chrono::seconds>(t.time_since_epoch()).count();
 }
 
 }  // namespace uvdose

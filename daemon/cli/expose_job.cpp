@@ -14,6 +14,7 @@
 
 #include "daemon/config/station_config.hpp"
 #include "common/time.hpp"
+#include "common/units.hpp"
 #include "engine/profile/profile.hpp"
 #include "engine/pipeline/minute_pipeline.hpp"
 
@@ -312,7 +313,7 @@ int run_expose(const ExposeOptions& opt, const ExposeDependencies& deps, std::os
   if (n.out_of_range > 0)
     err << fmt::format("uvdose expose: warning: {} record(s) outside the physical range of erythemal UV ({} to {} W/m2) "
                        "were not dosed, the first at {}; is --unit right (the file's unit is taken as {})?\n",
-                       n.out_of_range, sky::kMinPlausibleWm2, sky::kMaxPlausibleWm2, n.first_out_of_range,
+                       n.out_of_range, units::kMinPlausibleWm2, units::kMaxPlausibleWm2, n.first_out_of_range,
                        sky::to_string(opt.unit));
   if (n.missing > 0 && columns->diffuse < 0 && columns->direct_normal < 0 && !opt.diffuse_fraction)
     out << "Note: only global is measured; give --diffuse-fraction to split it into direct and diffuse.\n";

@@ -39,7 +39,6 @@ struct RoleMean {
   std::optional<double> mean() const { return count ? std::optional<double>(sum_wm2 / count) : std::nullopt; }
 };
 
-std::int64_t unix_s(UtcMillis t) { return duration_cast<seconds>(t.time_since_epoch()).count(); }
 
 // The station's observer and sky settings: the daemon's minute pipeline (means arrive in W/m2).
 pipeline::MinutePipeline make_pipeline(const config::DaemonConfig& c) {
@@ -234,7 +233,7 @@ void MinuteLoop::process_minute(UtcMillis minute) {
   const auto t0 = steady_clock::now();
   store::MinuteCommit commit_row;
   store::MinuteRow& row = commit_row.minute;
-  row.minute_utc_s = unix_s(minute);
+  row.minute_utc_s = to_unix_whole_seconds(minute);
 
   RoleMean role[4];  // global, diffuse, direct_normal, reflected
   int slots = 0, samples = 0;

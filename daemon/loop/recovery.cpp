@@ -13,7 +13,6 @@ namespace uvdose::daemon {
 using namespace std::chrono;
 
 namespace {
-std::int64_t unix_s(UtcMillis t) { return duration_cast<seconds>(t.time_since_epoch()).count(); }
 constexpr auto kMinute = minutes(1);
 }  // namespace
 
@@ -100,8 +99,6 @@ void MinuteLoop::restore_states() {
 // Minutes committed after a profile's checkpoint (possible after a database outage) are added
 // again from their stored components: the same inputs through the same code give the same sums.
 void MinuteLoop::replay_stored_minutes() {
-  std::map<std::string, std::int64_t> checkpoint;
-  for (const auto& st : store_.load_states()) checkpoint[st.profile] = st.last_minute_utc_s;
   const sys_seconds last_done = floor<seconds>(next_minute_ - kMinute);
   for (auto& rt : profiles_) {
     const profile::Profile& prof = rt.ref.profile;
@@ -109,16 +106,16 @@ void MinuteLoop::replay_stored_minutes() {
     const date::local_days today = prof.local_day(last_done);
     const std::int64_t today_start_s =
         prof.zone->to_sys(date::local_seconds(today.time_since_epoch()), date::choose::earliest).time_since_epoch().count();
-    // From the checkpoint when it is of today; else from local midnight (earlier days are final).
+    // From the checkpoint restore_states() took when it is of today (the lane has a day only
+    // then); else from local midnight (earlier days are final).
     std::int64_t from = today_start_s;
-    auto it = checkpoint.find(rt.ref.name);
-    if (it != checkpoint.end() && rt.lane.day == today) {
-      from = it->second + 60;
+    if (rt.lane.day == today) {
+      from = rt.saved_minute_utc_s + 60;
     } else {
       rt.accumulator->reset();
       rt.lane.day = today;
     }
-    const auto rows = store_.minutes(from, unix_s(next_minute_));
+    const auto rows = store_.minutes(from, to_unix_whole_seconds(next_minute_));
     for (const auto& row : rows) {
       if (row.status == store::MinuteStatus::missing) continue;
       // Only the sky bits: the loop's own flags (bit 20 and up) never reach the engine live either.
@@ -147,7 +144,7 @@ void MinuteLoop::backfill_missing(UtcMillis until) {
   int n = 0;
   for (; m < until; m += kMinute, ++n) {
     store::MinuteCommit c;
-    c.minute.minute_utc_s = unix_s(m);
+    c.minute.minute_utc_s = to_unix_whole_seconds(m);
     complete_row(c.minute, false);
     commit(std::move(c));
   }

@@ -55,7 +55,7 @@ Components derive_components(const Measurements& readings, double zenith_deg, co
   for (const auto* r : all) {
     if (!r->has_value()) continue;
     const double wm2 = to_wm2(**r, options.unit);
-    if (wm2 < kMinPlausibleWm2 || wm2 > kMaxPlausibleWm2) {
+    if (wm2 < units::kMinPlausibleWm2 || wm2 > units::kMaxPlausibleWm2) {
       c.flags = kFlagOutOfRange | kFlagMissing;
       return c;
     }

@@ -26,10 +26,6 @@ std::string_view to_string(IrradianceUnit unit);
 // One value in `unit` to erythemal W/m2 (non-finite values pass through unchanged).
 double to_wm2(double value, IrradianceUnit unit);
 
-// The physical range of a reading (common/units.hpp): outside it, kFlagOutOfRange.
-inline constexpr double kMinPlausibleWm2 = units::kMinPlausibleWm2;
-inline constexpr double kMaxPlausibleWm2 = units::kMaxPlausibleWm2;
-
 // A minute's readings in the file's unit; an empty optional means "not measured".
 struct Measurements {
   std::optional<double> global{};         // horizontal global E_g
@@ -53,7 +49,7 @@ struct DeriveOptions {
 // Derives E_b, E_d, E_r and E_g (W/m2) for a minute whose sun is at `zenith_deg` (middle of the
 // minute, refracted). The rules, in order:
 // 1. Any present reading that is NaN or Inf: kFlagInvalidInput | kFlagMissing, all zero; any
-//    outside [kMinPlausibleWm2, kMaxPlausibleWm2] once in W/m2: kFlagOutOfRange | kFlagMissing.
+//    outside [units::kMinPlausibleWm2, units::kMaxPlausibleWm2] once in W/m2: kFlagOutOfRange | kFlagMissing.
 // 2. Present readings are converted to W/m2; negative ones are clipped to 0 (kFlagNegativeClipped).
 // 3. E_g missing: E_g = E_d + E_b max(0, cos z) when both are present, else kFlagMissing.
 // 4. A measured E_b is used as is while cos z > 0 (zero with kFlagNight otherwise); E_d missing
