@@ -16,6 +16,10 @@ inline constexpr double kJm2PerSed = 100.0;           // standard erythemal dose
 // W/m2 gives values of tens to hundreds). Drivers and the sky derivation both apply it.
 inline constexpr double kMinPlausibleWm2 = -0.01;
 inline constexpr double kMaxPlausibleWm2 = 1.5;
+// The physical range of a radiometer's detector temperature, degC: a reading outside is a sensor
+// or transfer fault, never a temperature (the detector is then treated as out of its band).
+inline constexpr double kMinPlausibleDetectorC = -60.0;
+inline constexpr double kMaxPlausibleDetectorC = 100.0;
 // Minimal erythemal dose per Fitzpatrick skin type I..VI, J/m2.
 inline constexpr std::array<double, 6> kSkinTypeMedJm2 = {200, 250, 300, 450, 600, 1000};
 

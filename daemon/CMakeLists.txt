@@ -9,6 +9,7 @@ add_library(uvdose_daemon STATIC
   config/station_config.cpp
   store/sqlite.cpp
   store/store.cpp
+  store/minute_journal.cpp
   alerts/program_runner.cpp
   alerts/webhook.cpp
   alerts/outbox_worker.cpp
@@ -24,6 +25,7 @@ add_library(uvdose_daemon STATIC
   http/api_json.cpp
   http/api_routes.cpp
   http/event_broker.cpp
+  http/guarded_server.cpp
   http/http_server.cpp
   http/map_renderer.cpp
   http/metrics_text.cpp

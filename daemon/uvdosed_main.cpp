@@ -34,6 +34,7 @@ struct Options {
   std::string start;
   std::string until;
   std::string log = "stderr";
+  std::string log_level;  // empty: [log] level
   std::string database;
 };
 
@@ -52,6 +53,7 @@ int run(const Options& opt) {
     return 2;
   }
   if (!opt.database.empty()) config->storage.database = opt.database;
+  spdlog::set_level(spdlog::level::from_str(opt.log_level.empty() ? config->log.level : opt.log_level));
   std::filesystem::create_directories(std::filesystem::path(config->storage.database).parent_path().empty()
                                           ? std::filesystem::path(".")
                                           : std::filesystem::path(config->storage.database).parent_path());
@@ -81,7 +83,12 @@ int run(const Options& opt) {
     // Resume virtual time where the database stops, so a restart neither skips nor repeats minutes.
     if (auto last = store->last_minute_utc_s()) {
       const UtcMillis after_last{std::chrono::seconds(*last + 60)};
-      if (after_last > start) start = after_last;
+      if (after_last > start) {
+        if (!opt.start.empty())
+          spdlog::warn("--start {}: the database already holds minutes up to {}; resuming after them instead", opt.start,
+                       format_iso8601(UtcMillis(std::chrono::seconds(*last))));
+        start = after_last;
+      }
     }
     clock = std::make_unique<drivers::SimulatedClock>(start, opt.speed);
     spdlog::info("virtual clock from {} at {}x real time", format_iso8601(start), opt.speed);
@@ -169,6 +176,7 @@ int run(const Options& opt) {
   };
 
   const std::string config_path = opt.config_path;
+  config::DaemonConfig running = *config;  // what the loop and the server run with now (the signal thread's)
   std::thread signal_thread([&] {
     for (;;) {
       int sig = 0;
@@ -176,10 +184,21 @@ int run(const Options& opt) {
       if (sig == SIGHUP) {
         notifier.reloading();
         auto next = config::load_daemon_config(config_path);
+        if (next && !opt.database.empty()) next->storage.database = opt.database;  // as at start
         if (!next) {
           spdlog::error("reload rejected, keeping the running configuration: {}", next.message());
+        } else if (const auto keys = config::keys_needing_restart(running, *next); !keys.empty()) {
+          // Saying "reloaded" while ignoring them would keep an old port, body or resolution running.
+          std::string list;
+          for (const auto& k : keys) list += (list.empty() ? "" : ", ") + k;
+          spdlog::error("reload rejected, keeping the running configuration: {} changed and need(s) a restart", list);
         } else {
-          next->storage.database = config->storage.database;  // the database never moves under a running daemon
+          if (server && next->http.token != running.http.token) {
+            server->set_token(next->http.token);  // at once: a leaked token is revoked by the reload
+            spdlog::info("reload: http.token replaced; the previous token is refused from now on");
+          }
+          if (opt.log_level.empty()) spdlog::set_level(spdlog::level::from_str(next->log.level));
+          running = *next;
           loop.request_reload(std::move(*next));
           spdlog::info("reload requested: applied at the next minute");
         }
@@ -194,7 +213,10 @@ int run(const Options& opt) {
 
   notifier.ready("running");
   spdlog::info("uvdosed {} running: station {}, database {}", kVersion, config->station.name, config->storage.database);
-  loop.run(stop);
+  // An --until already reached: nothing to process (not one more minute at every start).
+  if (!until || *until > loop.resume_minute()) loop.run(stop);
+  else spdlog::info("--until {}: already reached (the database ends at {}); nothing to process", opt.until,
+                    format_iso8601(loop.resume_minute()));
   notifier.stopping();
   if (server) server->stop();
   outbox.stop();
@@ -202,6 +224,11 @@ int run(const Options& opt) {
     // Wake the signal thread if it is still waiting (stop came from --until).
     pthread_kill(signal_thread.native_handle(), SIGTERM);
     signal_thread.join();
+  }
+  // Never exit 0 with minutes that were not kept: systemd and the operator must see it.
+  if (auto kept = loop.finish_storage(); !kept) {
+    spdlog::critical("uvdosed stopped, losing data: {}", kept.message());
+    return 4;
   }
   spdlog::info("uvdosed stopped");
   return 0;
@@ -223,6 +250,8 @@ int main(int argc, char** argv) {
   app.add_option("--until", opt.until, "stop after the minute reaching this instant, ISO 8601");
   app.add_option("--database", opt.database, "override storage.database");
   app.add_option("--log", opt.log, "stderr or journal")->check(CLI::IsMember({"stderr", "journal"}));
+  app.add_option("--log-level", opt.log_level, "trace, debug, info, warn, error or critical (default: [log] level, info)")
+      ->check(CLI::IsMember({"trace", "debug", "info", "warn", "error", "critical"}));
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

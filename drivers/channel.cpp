@@ -85,6 +85,12 @@ void file_source(Reading& reading, ChannelReading evaluated, bool is_temperature
     return;
   }
   if (evaluated.status == ChannelStatus::ok || evaluated.status == ChannelStatus::stale) {
+    // An impossible temperature says nothing of the detector except that it cannot be trusted:
+    // no value, and the minute is flagged as if out of its band.
+    if (evaluated.value < units::kMinPlausibleDetectorC || evaluated.value > units::kMaxPlausibleDetectorC) {
+      reading.temperature_out_of_band = true;
+      return;
+    }
     reading.detector_temperature_c = evaluated.value;
     reading.temperature_out_of_band = band.out_of_band(evaluated.value);
   }

@@ -23,6 +23,7 @@ add_test(NAME cli.uvdosed_version COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/daemon/cli
 add_executable(daemon_tests
   daemon/store/store_test.cpp
   daemon/store/sqlite_test.cpp
+  daemon/store/minute_journal_test.cpp
   daemon/alerts/delivery_test.cpp
   daemon/alerts/alert_rules_test.cpp
   daemon/config/daemon_config_test.cpp
@@ -30,6 +31,7 @@ add_executable(daemon_tests
   daemon/http/http_api_test.cpp
   daemon/http/event_broker_test.cpp
   daemon/loop/minute_loop_test.cpp
+  daemon/loop/instrument_poller_test.cpp
 )
 target_link_libraries(daemon_tests PRIVATE uvdose_daemon GTest::gtest_main)
 gtest_discover_tests(daemon_tests DISCOVERY_TIMEOUT 60)
@@ -113,6 +115,9 @@ add_test(NAME cli.expose_profiles COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/daemon/cli
 add_test(NAME daemon.process_signals_and_faults COMMAND /usr/bin/python3
          ${CMAKE_CURRENT_SOURCE_DIR}/daemon/daemon_process_test.py $<TARGET_FILE:uvdosed> $<TARGET_FILE:uvdose>)
 set_tests_properties(daemon.process_signals_and_faults PROPERTIES TIMEOUT 600)
+add_test(NAME daemon.storage_faults COMMAND /usr/bin/python3
+         ${CMAKE_CURRENT_SOURCE_DIR}/daemon/daemon_storage_faults_test.py $<TARGET_FILE:uvdosed>)
+set_tests_properties(daemon.storage_faults PROPERTIES TIMEOUT 600)
 
 # Issue 6, web side (branch web6): the dashboard in headless chromium, 200 HTTP clients against
 # the minute loop, promtool on a live /metrics, and the Prometheus and Grafana files in config/.

@@ -59,9 +59,15 @@ void AlertRules::fire(const config::AlertRule& rule, store::AlertRow a, std::int
     }
     t.commit();
   } catch (const store::SqliteError& e) {
-    spdlog::error("alert {} not stored yet ({}); retried next minute", rule.name, e.what());
+    // Said once per alert (it is retried every minute while the database refuses), with what
+    // fired, so the log carries the alert itself even when the database cannot.
+    const std::string key = a.rule + "\x1f" + a.profile + "\x1f" + a.zone + "\x1f" + a.local_day;
+    if (unstored_.insert(key).second)
+      spdlog::error("ALERT {} (profile '{}', zone '{}'): {}; not stored yet ({}), retried every minute", rule.name,
+                    a.profile, a.zone, a.message, e.what());
     return;
   }
+  unstored_.erase(a.rule + "\x1f" + a.profile + "\x1f" + a.zone + "\x1f" + a.local_day);
   ++fired_total_;
   active_.push_back(a);
   spdlog::warn("ALERT {}: {}", rule.name, a.message);

@@ -52,6 +52,7 @@ class AlertRules {
   std::string station_name_, station_timezone_;
   std::vector<config::AlertRule> rules_;
   std::set<std::string> uvi_high_;  // UVI rules in their "high" state
+  std::set<std::string> unstored_;  // alerts whose storing failed and was logged (rule, profile, zone, day)
   std::vector<store::AlertRow> active_;
   std::uint64_t fired_total_ = 0;
 };

@@ -65,6 +65,12 @@ void OutboxWorker::set_targets(NotificationTargets targets) {
 }
 
 int OutboxWorker::deliver_due_once() {
+  // A deleted or replaced database: let go of the orphan and attach to what the path holds (the
+  // loop puts a deleted file back). Attaching never creates a file.
+  if (store_ && !store_->check_file()) {
+    store_->keep_wal_files_on_close();  // the -wal and -shm names may be the new file's now
+    store_.reset();
+  }
   if (!store_) {
     auto opened = store::Store::attach(database_path_);
     if (!opened) {

@@ -14,6 +14,7 @@
 
 #include "common/toml_reader.hpp"
 #include "common/units.hpp"
+#include "engine/geometry/mannequin.hpp"
 
 namespace uvdose::config {
 namespace {
@@ -41,6 +42,8 @@ void parse_sky(TomlReader r, SkySettings& s) {
 
 void parse_engine(TomlReader r, EngineSettings& s, const std::string& file) {
   s.resolution = r.string("resolution", s.resolution);
+  // Checked here, so that --check-config, the start and a reload refuse the same files.
+  if (auto v = geometry::parse_resolution(s.resolution); !v) r.fail("resolution", v.message());
   s.height_m = r.number("height_m", s.height_m, 1.0, 2.3);
   s.build = r.number("build", s.build, 0.6, 1.6);
   s.directions = static_cast<int>(r.integer("directions", s.directions, 4, 65536));
@@ -57,6 +60,7 @@ void parse_storage(TomlReader r, StorageSettings& s, const std::string& file) {
   s.retention.outbox_days = static_cast<int>(r.integer("retention_outbox_days", s.retention.outbox_days, 0, 36500));
   s.busy_timeout_ms = static_cast<int>(r.integer("busy_timeout_ms", s.busy_timeout_ms, 0, 600000));
   s.state_checkpoint_min = static_cast<int>(r.integer("state_checkpoint_min", s.state_checkpoint_min, 1, 1440));
+  s.spill_dir = resolve(file, r.string("spill_dir", ""));
   r.finish();
 }
 
@@ -92,6 +96,27 @@ bool usable_token(const std::string& token) {
   return std::none_of(token.begin(), token.end(), [](unsigned char c) { return std::isspace(c) || std::iscntrl(c); });
 }
 
+std::vector<std::string> keys_needing_restart(const DaemonConfig& a, const DaemonConfig& b) {
+  std::vector<std::string> keys;
+  const auto differ = [&keys](bool changed, const char* key) {
+    if (changed) keys.emplace_back(key);
+  };
+  differ(a.http.enabled != b.http.enabled, "[http] enabled");
+  differ(a.http.bind != b.http.bind, "[http] bind");
+  differ(a.http.port != b.http.port, "[http] port");
+  differ(a.http.threads != b.http.threads, "[http] threads");
+  differ(a.http.static_dir != b.http.static_dir, "[http] static_dir");
+  differ(a.engine.resolution != b.engine.resolution, "[engine] resolution");
+  differ(a.engine.height_m != b.engine.height_m, "[engine] height_m");
+  differ(a.engine.build != b.engine.build, "[engine] build");
+  differ(a.engine.directions != b.engine.directions, "[engine] directions");
+  differ(a.engine.threads != b.engine.threads, "[engine] threads");
+  differ(a.engine.cache_dir != b.engine.cache_dir, "[engine] cache_dir");
+  differ(a.storage.database != b.storage.database, "[storage] database");
+  differ(a.storage.busy_timeout_ms != b.storage.busy_timeout_ms, "[storage] busy_timeout_ms");
+  return keys;
+}
+
 double threshold_jm2(const AlertRule& rule, int skin_type) {
   switch (rule.unit) {
     case DoseUnit::jm2: return rule.threshold;
@@ -106,7 +131,7 @@ Result<DaemonConfig> parse_daemon_config(const toml::table& root, const std::str
   c.file = file;
   try {
     TomlReader doc(root, file);
-    doc.only({"station", "instrument", "loop", "sky", "engine", "profile", "alert", "webhook", "program", "storage", "http"});
+    doc.only({"station", "instrument", "loop", "sky", "engine", "profile", "alert", "webhook", "program", "storage", "http", "log"});
     auto station = parse_station(root, file);
     if (!station) return station.error();
     c.station = *station;
@@ -132,6 +157,10 @@ Result<DaemonConfig> parse_daemon_config(const toml::table& root, const std::str
     if (auto r = doc.optional_table("engine")) parse_engine(*r, c.engine, file);
     if (auto r = doc.optional_table("storage")) parse_storage(*r, c.storage, file);
     if (auto r = doc.optional_table("http")) parse_http(*r, c.http, file);
+    if (auto r = doc.optional_table("log")) {
+      c.log.level = r->choice("level", c.log.level, {"trace", "debug", "info", "warn", "error", "critical"});
+      r->finish();
+    }
 
     for (TomlReader& r : doc.tables("profile")) {
       ProfileRef p;
@@ -177,6 +206,15 @@ Result<DaemonConfig> parse_daemon_config(const toml::table& root, const std::str
         const std::string unit = r.choice("unit", "sed", {"jm2", "sed", "med_fraction"});
         a.unit = unit == "jm2" ? DoseUnit::jm2 : unit == "sed" ? DoseUnit::sed : DoseUnit::med_fraction;
         a.threshold = r.required_number("threshold", 1e-9, 1e9);
+        // The daemon's bodies are the built-in mannequin's: its zones are the ones a rule may name.
+        if (a.zone != "*") {
+          const auto zones = geometry::mannequin_zone_names();
+          if (std::find(zones.begin(), zones.end(), a.zone) == zones.end()) {
+            std::string list;
+            for (const auto& z : zones) list += (list.empty() ? "" : ", ") + z;
+            r.fail("zone", "no zone '" + a.zone + "' on the body (zones: " + list + ")");
+          }
+        }
         if (a.profile != "*") {
           bool found = false;
           for (const auto& p : c.profiles) found = found || p.name == a.profile;

@@ -80,6 +80,13 @@ struct StorageSettings {
   store::RetentionPolicy retention;
   int busy_timeout_ms = 5000;
   int state_checkpoint_min = 10;  // minutes between stored engine states (a restart replays the rest)
+  // Where minutes go when neither the database nor <database>.journal beside it takes them (the
+  // disk is full): a directory on another file system. Empty: none.
+  std::string spill_dir;
+};
+
+struct LogSettings {
+  std::string level = "info";  // trace, debug, info, warn, error, critical (uvdosed --log-level wins)
 };
 
 struct DaemonConfig {
@@ -94,6 +101,7 @@ struct DaemonConfig {
   alerts::NotificationTargets targets;
   StorageSettings storage;
   HttpSettings http;
+  LogSettings log;
 };
 
 Result<DaemonConfig> load_daemon_config(const std::string& path);
@@ -108,6 +116,12 @@ Result<DaemonConfig> parse_daemon_config(const toml::table& root, const std::str
 bool is_loopback_bind(const std::string& host);
 // A token of at least 16 characters, none of them blank or control.
 bool usable_token(const std::string& token);
+
+// The keys whose new value a running daemon cannot adopt (the HTTP listener, the body and its view
+// factors, the database connection), as "[table] key", for a reload to refuse naming them.
+// Everything else (station, sky, instruments, profiles, alerts, targets, retention, http.token)
+// is applied by a reload.
+std::vector<std::string> keys_needing_restart(const DaemonConfig& running, const DaemonConfig& next);
 
 // A dose threshold in J/m2 for a skin type (unit med_fraction uses the type's MED).
 double threshold_jm2(const AlertRule& rule, int skin_type);

@@ -5,6 +5,7 @@
 #include <date/date.h>
 #include <httplib.h>
 #include <nlohmann/json.hpp>
+#include <spdlog/spdlog.h>
 
 #include <algorithm>
 #include <chrono>
@@ -29,6 +30,8 @@ std::optional<std::int64_t> parse_instant(const std::string& text) {
 }
 
 bool valid_day(const std::string& text) { return parse_iso_day(text).has_value(); }
+// Days since 1970 of a valid YYYY-MM-DD.
+long day_number(const std::string& text) { return static_cast<long>(parse_iso_day(text)->time_since_epoch().count()); }
 
 std::optional<long> parse_int(const std::string& text) {
   try {
@@ -57,8 +60,18 @@ std::shared_ptr<const std::string> ApiState::profiles_document(const std::shared
   return text;
 }
 
-bool ApiState::authorized(const httplib::Request& req) const {
-  const auto& token = options.http.token;
+void ApiState::set_token(std::string token) {
+  std::lock_guard lock(token_mutex);
+  options.http.token = std::move(token);
+}
+
+std::string ApiState::token() const {
+  std::lock_guard lock(token_mutex);
+  return options.http.token;
+}
+
+bool ApiState::authorized(const httplib::Request& req, bool cookie_ok) const {
+  const std::string token = this->token();
   if (token.empty()) return false;
   // Compared in constant time: how long a wrong guess takes says nothing of the token.
   const auto same = [&token](const std::string& given) {
@@ -68,7 +81,17 @@ bool ApiState::authorized(const httplib::Request& req) const {
   };
   const std::string header = req.get_header_value("Authorization");
   if (header.rfind("Bearer ", 0) == 0 && same(header.substr(7))) return true;
-  return req.has_param("token") && same(req.get_param_value("token"));
+  if (!cookie_ok) return false;  // a cookie goes with any request the browser makes: never for writes
+  const std::string cookies = req.get_header_value("Cookie");
+  for (std::size_t at = 0; at < cookies.size();) {
+    std::size_t end = cookies.find(';', at);
+    if (end == std::string::npos) end = cookies.size();
+    std::string item = cookies.substr(at, end - at);
+    item.erase(0, item.find_first_not_of(' '));
+    if (item.rfind("uvdose_token=", 0) == 0 && same(httplib::detail::decode_url(item.substr(13), false))) return true;
+    at = end + 1;
+  }
+  return false;
 }
 
 bool ApiState::readable(const httplib::Request& req) const {
@@ -134,6 +157,7 @@ void register_api_routes(httplib::Server& svr, ApiState& state) {
                              {"up", i.up},
                              {"last_ok", i.last_ok ? json(format_iso8601(*i.last_ok)) : json(nullptr)},
                              {"polls_total", i.polls_total},
+                             {"state", i.state},
                              {"errors_total", i.errors_total}});
     }
     json j = {{"station",
@@ -148,7 +172,14 @@ void register_api_routes(httplib::Server& svr, ApiState& state) {
               {"minutes_processed", s->minutes_processed},
               {"minutes_missing", s->minutes_missing},
               {"instruments", instruments},
-              {"database", {{"pending_minutes", s->pending_commits}, {"error", s->database_error}}}};
+              {"database",
+               {{"pending_minutes", s->pending_commits},
+                {"journal_minutes", s->journal_minutes},
+                {"journal_files", s->journal_files},
+                {"dropped_minutes", s->minutes_dropped},
+                {"unsaved_minutes", s->pending_commits + s->journal_minutes},
+                {"error", s->database_error},
+                {"journal_error", s->journal_error}}}};
     res.set_content(json_text(j), "application/json");
   });
 
@@ -235,30 +266,58 @@ void register_api_routes(httplib::Server& svr, ApiState& state) {
   svr.Get("/api/v1/export.csv", [api, range](const httplib::Request& req, httplib::Response& res) {
     std::int64_t from = 0, to = 0;
     if (!range(req, res, from, to)) return;
-    auto db = api->reader(res);
-    if (!db) return;
-    std::ostringstream o;
-    o.precision(17);
-    o << "time,status,flags,global,diffuse,direct_normal,reflected,uvi,e_b,e_d,e_r,e_g,zenith,azimuth\n";
-    auto opt = [&](const std::optional<double>& v) {
-      if (v) o << *v;
-    };
-    for (const auto& r : db->minutes(from, to, 600000, 0)) {
-      o << iso(r.minute_utc_s) << ',' << store::to_string(r.status) << ',' << r.flags << ',';
-      opt(r.global_wm2);
-      o << ',';
-      opt(r.diffuse_wm2);
-      o << ',';
-      opt(r.direct_normal_wm2);
-      o << ',';
-      opt(r.reflected_wm2);
-      o << ',';
-      opt(r.uvi);
-      o << ',' << r.e_b_wm2 << ',' << r.e_d_wm2 << ',' << r.e_r_wm2 << ',' << r.e_g_wm2 << ',' << r.zenith_deg << ','
-        << r.azimuth_deg << '\n';
+    // Streamed a day of minutes at a time from its own read-only connection: a 400-day export
+    // holds one page in memory, not 120 MB, and only a few run at once.
+    if (api->exports.fetch_add(1) >= api->options.max_concurrent_exports) {
+      api->exports.fetch_sub(1);
+      return problem(res, 503, "Too many exports", "at most " + std::to_string(api->options.max_concurrent_exports) +
+                     " exports at once; retry later", req.path);
     }
+    auto db = api->reader(res);
+    if (!db) {
+      api->exports.fetch_sub(1);
+      return;
+    }
+    auto shared = std::make_shared<store::Store>(std::move(*db));
+    auto next = std::make_shared<std::int64_t>(from);
     res.set_header("Content-Disposition", "attachment; filename=\"uvdose-minutes.csv\"");
-    res.set_content(o.str(), "text/csv");
+    res.set_chunked_content_provider(
+        "text/csv",
+        [shared, next, from, to](std::size_t, httplib::DataSink& sink) {
+          std::ostringstream o;
+          o.precision(17);
+          if (*next == from)
+            o << "time,status,flags,global,diffuse,direct_normal,reflected,uvi,e_b,e_d,e_r,e_g,zenith,azimuth\n";
+          auto opt = [&](const std::optional<double>& v) {
+            if (v) o << *v;
+          };
+          const std::int64_t page_end = std::min(to, *next + 86400);
+          try {
+            for (const auto& r : shared->minutes(*next, page_end, 1440 + 1, 0)) {
+              o << iso(r.minute_utc_s) << ',' << store::to_string(r.status) << ',' << r.flags << ',';
+              opt(r.global_wm2);
+              o << ',';
+              opt(r.diffuse_wm2);
+              o << ',';
+              opt(r.direct_normal_wm2);
+              o << ',';
+              opt(r.reflected_wm2);
+              o << ',';
+              opt(r.uvi);
+              o << ',' << r.e_b_wm2 << ',' << r.e_d_wm2 << ',' << r.e_r_wm2 << ',' << r.e_g_wm2 << ',' << r.zenith_deg
+                << ',' << r.azimuth_deg << '\n';
+            }
+          } catch (const store::SqliteError& e) {
+            spdlog::warn("export: {}", e.what());
+            return false;  // the client sees a cut stream, not a complete-looking file
+          }
+          const std::string text = o.str();
+          if (!text.empty() && !sink.write(text.data(), text.size())) return false;
+          *next = page_end;
+          if (*next >= to) sink.done();
+          return true;
+        },
+        [api](bool) { api->exports.fetch_sub(1); });
   });
 
   svr.Get("/api/v1/daily", [api](const httplib::Request& req, httplib::Response& res) {
@@ -284,6 +343,8 @@ void register_api_routes(httplib::Server& svr, ApiState& state) {
     if (!valid_day(from)) return problem(res, 400, "Bad parameter", "from: expected YYYY-MM-DD", req.path);
     if (!valid_day(to)) return problem(res, 400, "Bad parameter", "to: expected YYYY-MM-DD", req.path);
     if (to < from) return problem(res, 400, "Bad range", "to must not be before from", req.path);
+    if (day_number(to) - day_number(from) >= api->options.max_range_days)
+      return problem(res, 400, "Range too large", "at most " + std::to_string(api->options.max_range_days) + " days", req.path);
     const std::string profile = req.has_param("profile") ? req.get_param_value("profile") : "";
     if (!profile.empty()) {
       bool known = false;
@@ -311,17 +372,31 @@ void register_api_routes(httplib::Server& svr, ApiState& state) {
       limit = *v;
     }
     const bool active = req.has_param("active") && req.get_param_value("active") != "0";
-    auto db = api->reader(res);
-    if (!db) return;
+    // The storage alert lives in the snapshot (the database is what fails): it comes first, and
+    // it is answered even when the database cannot be read.
     json list = json::array();
-    for (const auto& a : db->alerts(static_cast<int>(limit), active)) list.push_back(alert_json(a));
+    for (const auto& a : api->snapshots.load()->active_alerts)
+      if (a.kind == "storage") list.push_back(alert_json(a));
+    auto db = store::Store::open_read_only(api->options.database_path);
+    if (!db) {
+      if (list.empty()) return problem(res, 503, "Database unavailable", "the database cannot be read now", req.path);
+      res.set_content(json_text(json{{"alerts", list}, {"database_error", "the database cannot be read now"}}), "application/json");
+      return;
+    }
+    try {
+      for (const auto& a : db->alerts(static_cast<int>(limit), active)) list.push_back(alert_json(a));
+    } catch (const store::SqliteError& e) {
+      spdlog::warn("http alerts: {}", e.what());
+      return problem(res, 503, "Database unavailable", "the database cannot be read now", req.path);
+    }
     res.set_content(json_text(json{{"alerts", list}}), "application/json");
   });
 
   svr.Post(R"(/api/v1/alerts/([0-9]+)/acknowledge)", [api](const httplib::Request& req, httplib::Response& res) {
-    if (api->options.http.token.empty())
+    if (api->token().empty())
       return problem(res, 403, "Forbidden", "acknowledging alerts needs http.token in the configuration", req.path);
-    if (!api->authorized(req)) return problem(res, 401, "Unauthorized", "Authorization: Bearer <token> required", req.path);
+    if (!api->authorized(req, /*cookie_ok=*/false))
+      return problem(res, 401, "Unauthorized", "Authorization: Bearer <token> required", req.path);
     auto id = parse_int(req.matches[1]);
     if (!id) return problem(res, 404, "Unknown alert", "no such alert", req.path);
     // A single-row update on its own connection: SQLite serialises it with the loop's writes.

@@ -36,6 +36,8 @@ struct ApiState {
   EventBroker& events;
   MapRenderer renderer;
   std::atomic<int> streams{0};  // open /api/v1/events streams
+  std::atomic<int> exports{0};  // CSV exports being streamed
+  mutable std::mutex token_mutex;  // guards options.http.token (a reload changes it)
 
   // Mannequin pictures, cached per profile and view for the minute they show. Rendering is the
   // one expensive thing a client can ask for, so it is bounded: one render per picture at a time
@@ -62,8 +64,13 @@ struct ApiState {
   // `kind` is a PNG view ("front", ...) or "ply".
   std::string cached_map(const daemon::Snapshot& s, const std::string& profile, const std::string& kind);
 
-  // The request carries http.token (Authorization: Bearer, or ?token=); never with no token set.
-  bool authorized(const httplib::Request& req) const;
+  // The request carries the token: Authorization: Bearer, or (for reads, when `cookie_ok`) the
+  // dashboard's uvdose_token cookie. Never in the URL (URLs are logged and kept in histories),
+  // and never with no token set. Compared in constant time.
+  bool authorized(const httplib::Request& req, bool cookie_ok = true) const;
+  // A reload rotates the token at once: the old one stops working with the next request.
+  void set_token(std::string token);
+  std::string token() const;
   // Off loopback every request needs the token; on loopback only writes do.
   bool readable(const httplib::Request& req) const;
 

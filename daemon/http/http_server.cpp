@@ -5,77 +5,18 @@
 #include <httplib.h>
 #include <spdlog/spdlog.h>
 
-#include <sys/resource.h>
 #include <unistd.h>
 
-#include <condition_variable>
-#include <deque>
 #include <filesystem>
-#include <mutex>
-#include <vector>
 
 #include "daemon/http/api_json.hpp"
 #include "daemon/http/api_routes.hpp"
+#include "daemon/http/guarded_server.hpp"
 #include "daemon/http/metrics_text.hpp"
 #include "daemon/version.hpp"
 
 namespace uvdose::http {
 namespace {
-
-// A thread pool whose queue is bounded: when every worker is busy and the queue is full, the
-// accept loop waits (backpressure) instead of piling up connections without limit.
-class BoundedPool final : public httplib::TaskQueue {
- public:
-  BoundedPool(std::size_t threads, std::size_t max_queued) : max_queued_(max_queued) {
-    for (std::size_t i = 0; i < threads; ++i)
-      workers_.emplace_back([this] {
-        // Workers run at a lower priority (nice +10) than the minute loop and the instrument
-        // pollers: when clients keep both cores busy, the scheduler still gives the loop the CPU
-        // it needs, so load slows answers down but never costs a minute. Best effort: a failure
-        // only means equal priority.
-        setpriority(PRIO_PROCESS, static_cast<id_t>(gettid()), 10);
-        work();
-      });
-  }
-  void enqueue(std::function<void()> fn) override {
-    std::unique_lock lock(mutex_);
-    space_.wait(lock, [&] { return jobs_.size() < max_queued_ || shutdown_; });
-    jobs_.push_back(std::move(fn));
-    lock.unlock();
-    ready_.notify_one();
-  }
-  void shutdown() override {
-    {
-      std::lock_guard lock(mutex_);
-      shutdown_ = true;
-    }
-    ready_.notify_all();
-    space_.notify_all();
-    for (auto& t : workers_) t.join();
-  }
-
- private:
-  void work() {
-    for (;;) {
-      std::function<void()> fn;
-      {
-        std::unique_lock lock(mutex_);
-        ready_.wait(lock, [&] { return !jobs_.empty() || shutdown_; });
-        if (jobs_.empty()) return;
-        fn = std::move(jobs_.front());
-        jobs_.pop_front();
-      }
-      space_.notify_one();
-      fn();
-    }
-  }
-  std::size_t max_queued_;
-  std::mutex mutex_;
-  std::condition_variable ready_, space_;
-  std::deque<std::function<void()>> jobs_;
-  std::vector<std::thread> workers_;
-  bool shutdown_ = false;
-};
 
 // The answer of last resort: no allocation of JSON, no request text.
 void bare_500(httplib::Response& res) noexcept {
@@ -90,10 +31,12 @@ void bare_500(httplib::Response& res) noexcept {
 
 struct HttpServer::Impl {
   Impl(ServerOptions o, daemon::SnapshotBox& s, EventBroker& e, MapRenderer r)
-      : api(std::move(o), s, e, std::move(r)) {}
+      : api(std::move(o), s, e, std::move(r)), server(api.options.limits) {}
   ApiState api;
-  httplib::Server server;
+  GuardedServer server;
 };
+
+void HttpServer::set_token(std::string token) { impl_->api.set_token(std::move(token)); }
 
 HttpServer::HttpServer(ServerOptions options, daemon::SnapshotBox& snapshots, EventBroker& events, MapRenderer renderer)
     : impl_(std::make_unique<Impl>(std::move(options), snapshots, events, std::move(renderer))) {
@@ -106,7 +49,7 @@ void HttpServer::configure() {
   auto& svr = impl_->server;
   ApiState* state = &impl_->api;
   const std::size_t threads = static_cast<std::size_t>(state->options.http.threads + state->options.max_event_streams);
-  svr.new_task_queue = [threads] { return new BoundedPool(threads, 4 * threads); };
+  svr.new_task_queue = [threads] { return make_bounded_pool(threads, 4 * threads); };
   svr.set_read_timeout(5, 0);
   svr.set_write_timeout(5, 0);
   svr.set_keep_alive_timeout(5);
@@ -123,6 +66,14 @@ void HttpServer::configure() {
   svr.set_pre_routing_handler([state](const httplib::Request& req, httplib::Response& res) {
     try {
       const bool api = req.path.rfind("/api/", 0) == 0 || req.path == "/metrics";
+      // The dashboard page itself may be opened as /?token=...: its script moves the token to a cookie.
+      if (api && req.has_param("token")) {
+        problem(res, 400, "Token in the URL",
+                "the access token is not accepted in the URL (URLs are logged and kept in histories); send "
+                "Authorization: Bearer <token>, or open the dashboard page once as /?token=... to set its cookie",
+                req.path);
+        return httplib::Server::HandlerResponse::Handled;
+      }
       if (api && !state->readable(req)) {
         problem(res, 401, "Unauthorized", "this server needs the access token (Authorization: Bearer ...)", req.path);
         return httplib::Server::HandlerResponse::Handled;

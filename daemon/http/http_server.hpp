@@ -11,6 +11,7 @@
 #include "daemon/config/daemon_config.hpp"
 #include "daemon/http/api_json.hpp"      // current_json, minute_event_json (for the daemon and tests)
 #include "daemon/http/event_broker.hpp"
+#include "daemon/http/guarded_server.hpp"  // RequestLimits
 #include "daemon/http/metrics_text.hpp"  // metrics_text
 #include "daemon/loop/snapshot.hpp"
 
@@ -34,6 +35,8 @@ struct ServerOptions {
   int max_event_streams = 200;  // beyond this, /api/v1/events answers 503
   int max_history_rows = 10000;
   int max_range_days = 400;
+  int max_concurrent_exports = 2;  // beyond this, /api/v1/export.csv answers 503
+  RequestLimits limits;            // per request: head lines, bytes and time; body bytes
 };
 
 class HttpServer {
@@ -47,6 +50,8 @@ class HttpServer {
   Status start();
   void stop();
   int port() const { return port_; }
+  // A reloaded http.token: requests with the old one are refused from now on.
+  void set_token(std::string token);
 
  private:
   void configure();  // pool, timeouts, auth, error handlers, then every route

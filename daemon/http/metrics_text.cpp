@@ -84,8 +84,14 @@ std::string metrics_text(const daemon::Snapshot& s, const std::string& version) 
   // these are counts of minute records.
   head("uvdose_minute_records_missing_total", "counter", "Minute records without a usable measurement since start.");
   o << "uvdose_minute_records_missing_total " << s.minutes_missing << "\n";
-  head("uvdose_database_pending_records", "gauge", "Minute records held in memory while the database refuses writes.");
+  head("uvdose_database_pending_records", "gauge", "Minute records held in memory: neither the database nor a journal took them.");
   o << "uvdose_database_pending_records " << s.pending_commits << "\n";
+  head("uvdose_journal_records", "gauge", "Minute records kept in the spill journal, not yet in the database.");
+  o << "uvdose_journal_records " << s.journal_minutes << "\n";
+  head("uvdose_minute_records_dropped_total", "counter", "Minute records lost past the memory bound since start.");
+  o << "uvdose_minute_records_dropped_total " << s.minutes_dropped << "\n";
+  head("uvdose_database_healthy", "gauge", "1 when the database takes writes and its file is in place.");
+  o << "uvdose_database_healthy " << (s.database_error.empty() ? 1 : 0) << "\n";
   return o.str();
 }
 

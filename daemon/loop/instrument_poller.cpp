@@ -1,7 +1,44 @@
-// InstrumentPoller: sleep to the slot centre, poll (never throws), file the reading, count errors.
+// InstrumentPoller: sleep to the slot centre, poll (never throws), file the reading, count errors,
+// log the instrument's state when it changes.
 #include "daemon/loop/instrument_poller.hpp"
 
+#include <spdlog/spdlog.h>
+
+#include <set>
+
 namespace uvdose::daemon {
+namespace {
+
+constexpr auto kStateLogInterval = std::chrono::minutes(1);
+
+// "ok", or each fault once with its first detail: "timeout (global: no answer in 300 ms)".
+std::string state_of(const drivers::Reading& reading) {
+  std::set<std::string> seen;
+  std::string out;
+  for (const auto& ch : reading.channels) {
+    if (ch.status == drivers::ChannelStatus::ok) continue;
+    const std::string status(drivers::to_string(ch.status));
+    if (!seen.insert(status).second) continue;
+    out += (out.empty() ? "" : "; ") + status + " (" + ch.name + (ch.detail.empty() ? "" : ": " + ch.detail) + ")";
+  }
+  if (reading.channels.empty()) return "no channels read";
+  return out.empty() ? "ok" : out;
+}
+
+}  // namespace
+
+void InstrumentPoller::log_state_change(const std::string& state, UtcMillis at) {
+  const bool may_log = !last_log_ || at - *last_log_ >= kStateLogInterval;
+  if (state != last_state_ && !may_log) ++unlogged_changes_;
+  last_state_ = state;
+  if (!may_log || (state == logged_state_ && unlogged_changes_ == 0)) return;
+  const std::string more = unlogged_changes_ ? " (" + std::to_string(unlogged_changes_) + " change(s) in the last minute not logged)" : "";
+  if (state == "ok") spdlog::info("instrument {}: ok again{}", name_, more);
+  else spdlog::warn("instrument {}: {}{}", name_, state, more);
+  logged_state_ = state;
+  last_log_ = at;
+  unlogged_changes_ = 0;
+}
 
 InstrumentPoller::InstrumentPoller(std::unique_ptr<drivers::Instrument> instrument, drivers::Clock& clock,
                                    int sample_interval_s)
@@ -49,6 +86,10 @@ void InstrumentPoller::run(UtcMillis slot) {
       }
       health_.up = any_ok;
       if (any_ok) health_.last_ok = reading.time;
+      health_.state = state_of(reading);
+      // A first poll that is ok needs no line; any other first state does.
+      if (!(logged_state_ == "starting" && health_.state == "ok")) log_state_change(health_.state, reading.time);
+      else logged_state_ = last_state_ = "ok";
       readings_.push_back(SlotReading{slot, std::move(reading)});
       // Bounded: a loop that stopped collecting must not make us grow forever (a day of slots).
       while (readings_.size() > 86400) readings_.pop_front();

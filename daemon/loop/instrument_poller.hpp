@@ -6,6 +6,7 @@
 #include <map>
 #include <memory>
 #include <mutex>
+#include <optional>
 #include <string>
 #include <thread>
 #include <vector>
@@ -26,6 +27,7 @@ struct InstrumentHealth {
   std::optional<UtcMillis> last_ok;
   std::map<std::string, std::uint64_t> errors_total;  // by ChannelStatus name
   std::uint64_t polls_total = 0;
+  std::string state = "starting";  // "ok", or the faults of the last poll ("timeout: channel global: ...")
 };
 
 class InstrumentPoller {
@@ -59,6 +61,12 @@ class InstrumentPoller {
   std::deque<SlotReading> readings_;
   UtcMillis done_through_{};  // every slot starting before this is finished
   InstrumentHealth health_;
+  // State changes are logged (ok -> fault at warning, back to ok at info), at most one line a
+  // minute per instrument: a flapping line says how many changes it did not log.
+  void log_state_change(const std::string& state, UtcMillis at);
+  std::string logged_state_ = "starting", last_state_ = "starting";
+  std::optional<UtcMillis> last_log_;
+  std::uint64_t unlogged_changes_ = 0;
   std::thread thread_;
 };
 

@@ -55,6 +55,9 @@ class MinuteLoop {
   std::shared_ptr<const Snapshot> snapshot() const { return snapshots_.load(); }
   // Adopts a new configuration at the next minute boundary; doses are kept.
   void request_reload(config::DaemonConfig config);
+  // At shutdown: writes what memory still holds to the database or a journal. An error names the
+  // minutes that could not be kept (then uvdosed exits non-zero).
+  Status finish_storage();
 
   // Called after each healthy iteration (sd_notify WATCHDOG=1 and STATUS=...).
   std::function<void(const Snapshot&)> on_iteration;
@@ -85,6 +88,17 @@ class MinuteLoop {
   void fill_gap_before(const store::MinuteRow& current, store::MinuteCommit& commit);
   void add_to_profiles(const store::MinuteRow& row, const pipeline::PreparedMinute& minute, store::MinuteCommit& commit);
   bool commit(store::MinuteCommit commit);
+  // Minutes not in the database, oldest first: the journal files, then memory. False while the
+  // database refuses writes (or its file is gone).
+  bool store_pending();
+  // Moves memory's minutes to the journal (beside the database, else the spill directory).
+  void spill_pending();
+  void note_database_failure(const std::string& error);
+  // The database file was deleted or replaced under us: never write to the orphan; put its
+  // content back at the path when nothing took its place.
+  void recover_lost_database_file(const std::string& error);
+  Status import_journals_at_start();
+  std::size_t unsaved_minutes() const { return pending_.size() + journal_records_; }
   void publish_snapshot(const store::MinuteRow& row, double loop_s);
   void evaluate_alerts(const store::MinuteRow& row);
   void restore_states();
@@ -106,7 +120,13 @@ class MinuteLoop {
   bool polling_ = false;
   std::vector<ProfileRuntime> profiles_;
   UtcMillis next_minute_{};
-  std::deque<store::MinuteCommit> pending_;  // minutes the database refused, in order
+  std::deque<store::MinuteCommit> pending_;  // minutes neither the database nor a journal took, in order
+  std::vector<std::string> journal_files_;   // journal files holding minutes not in the database, in order
+  std::size_t journal_records_ = 0;
+  std::string journal_error_;                // the last journal append failure
+  std::uint64_t minutes_dropped_ = 0;        // past the memory bound: lost, each logged
+  std::int64_t first_dropped_utc_s_ = 0, last_dropped_utc_s_ = 0;
+  bool storage_alert_active_ = false;
   std::string database_error_;
   std::uint64_t minutes_processed_ = 0, minutes_missing_ = 0;
   std::array<std::uint64_t, Snapshot::kLoopBucketsS.size()> loop_buckets_{};

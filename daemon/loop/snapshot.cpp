@@ -57,11 +57,32 @@ void MinuteLoop::publish_snapshot(const store::MinuteRow& row, double loop_s) {
     s->profiles.push_back(std::move(ps));
   }
   s->active_alerts = alerts_.active();
+  // Minutes outside the database are an alert of their own, while it lasts: the database cannot
+  // store it (it is the one failing), so it lives in the snapshot and the event stream.
+  const bool storage_trouble = unsaved_minutes() > 0 || minutes_dropped_ > 0 || !database_error_.empty();
+  if (storage_trouble) {
+    store::AlertRow a;
+    a.time_utc_s = row.minute_utc_s;
+    a.rule = "storage";
+    a.kind = "storage";
+    a.value = static_cast<double>(unsaved_minutes());
+    a.message = std::to_string(journal_records_) + " minute(s) in the journal, " + std::to_string(pending_.size()) +
+                " in memory, " + std::to_string(minutes_dropped_) + " dropped: " +
+                (database_error_.empty() ? journal_error_ : database_error_);
+    a.timezone = config_.station.timezone;
+    s->active_alerts.insert(s->active_alerts.begin(), a);
+    if (!storage_alert_active_ && on_alert) on_alert(a);
+  }
+  storage_alert_active_ = storage_trouble;
   s->minutes_processed = minutes_processed_;
   s->minutes_missing = minutes_missing_;
   s->alerts_total = alerts_.fired_total();
   s->pending_commits = pending_.size();
+  s->journal_minutes = journal_records_;
+  s->journal_files = journal_files_;
+  s->minutes_dropped = minutes_dropped_;
   s->database_error = database_error_;
+  s->journal_error = journal_error_;
   for (std::size_t b = 0; b < Snapshot::kLoopBucketsS.size(); ++b)
     if (loop_s <= Snapshot::kLoopBucketsS[b]) ++loop_buckets_[b];
   ++loop_count_;

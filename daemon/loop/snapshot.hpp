@@ -54,8 +54,12 @@ struct Snapshot {
   std::vector<ProfileSnapshot> profiles;
   std::vector<store::AlertRow> active_alerts;
   std::uint64_t minutes_processed = 0, minutes_missing = 0, alerts_total = 0;
-  std::uint64_t pending_commits = 0;  // minutes held in memory while the database refuses writes
-  std::string database_error;         // the last write failure, empty when healthy
+  std::uint64_t pending_commits = 0;  // minutes held in memory: neither the database nor a journal took them
+  std::uint64_t journal_minutes = 0;  // minutes kept in journal files, not yet in the database
+  std::vector<std::string> journal_files;
+  std::uint64_t minutes_dropped = 0;  // lost past the memory bound since start (each one logged)
+  std::string database_error;         // the last write failure or a lost file, empty when healthy
+  std::string journal_error;          // the last journal append failure
   // Cumulative histogram of loop iteration durations since start (Prometheus buckets).
   static constexpr std::array<double, 11> kLoopBucketsS = {0.001, 0.0025, 0.005, 0.01, 0.025, 0.05,
                                                            0.1,   0.25,   0.5,   1.0,  2.5};

@@ -81,8 +81,10 @@ std::vector<std::byte> Statement::blob(int column) const {
 
 Result<Connection> Connection::open(const std::string& path, Mode mode, int busy_timeout_ms) {
   sqlite3* raw = nullptr;
-  const int flags = (mode == Mode::read_only ? SQLITE_OPEN_READONLY : SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE) |
-                    SQLITE_OPEN_FULLMUTEX;
+  const int access = mode == Mode::read_only    ? SQLITE_OPEN_READONLY
+                     : mode == Mode::read_write ? SQLITE_OPEN_READWRITE
+                                                : SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE;
+  const int flags = access | SQLITE_OPEN_FULLMUTEX;
   int rc = sqlite3_open_v2(path.c_str(), &raw, flags, nullptr);
   Connection c(raw, path);
   if (rc != SQLITE_OK) {
@@ -91,18 +93,24 @@ Result<Connection> Connection::open(const std::string& path, Mode mode, int busy
   sqlite3_extended_result_codes(raw, 1);
   try {
     c.exec("PRAGMA busy_timeout = " + std::to_string(busy_timeout_ms));
-    if (mode == Mode::read_write_create) {
-      // WAL lets HTTP readers work beside the writer; FULL makes each committed minute durable.
-      auto journal = c.prepare("PRAGMA journal_mode = WAL");
-      journal.step();
-      if (journal.text(0) != "wal") return make_error("database " + path + ": cannot switch to WAL mode");
-    }
+    // FULL makes each committed minute durable.
     c.exec("PRAGMA synchronous = FULL");
     c.exec("PRAGMA foreign_keys = ON");
   } catch (const SqliteError& e) {
     return make_error("database " + path + ": " + e.what());
   }
   return c;
+}
+
+Status Connection::enable_wal() {
+  try {
+    auto journal = prepare("PRAGMA journal_mode = WAL");
+    journal.step();
+    if (journal.text(0) != "wal") return make_error("database " + path_ + ": cannot switch to WAL mode");
+  } catch (const SqliteError& e) {
+    return make_error("database " + path_ + ": " + e.what());
+  }
+  return Ok{};
 }
 
 void Connection::exec(std::string_view sql) {

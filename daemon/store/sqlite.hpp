@@ -73,9 +73,15 @@ class Statement {
 
 class Connection {
  public:
-  enum class Mode { read_write_create, read_only };
-  // Opens `path` and applies the pragmas of DESIGN section 6 (WAL, synchronous=FULL, busy timeout).
+  // read_write never creates a file: only the daemon's own start (Store::open) may.
+  enum class Mode { read_write_create, read_write, read_only };
+  // Opens `path` and applies the pragmas of DESIGN section 6 (synchronous=FULL, busy timeout).
+  // WAL is switched on by enable_wal(), once the file is known to be ours (Store::open).
   static Result<Connection> open(const std::string& path, Mode mode, int busy_timeout_ms = 5000);
+  // WAL lets HTTP readers work beside the writer. Changes the file: call it only on our own database.
+  Status enable_wal();
+  // True when SQLite opened the file read-only (permissions, a read-only mount, an immutable file).
+  bool read_only() const { return sqlite3_db_readonly(db_.get(), "main") == 1; }
 
   void exec(std::string_view sql);
   Statement prepare(std::string_view sql) { return Statement(db_.get(), sql); }

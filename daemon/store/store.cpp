@@ -1,6 +1,9 @@
 // Schema, forward migrations and the queries of the station archive.
 #include "daemon/store/store.hpp"
 
+#include <sys/stat.h>
+
+#include <algorithm>
 #include <filesystem>
 
 namespace uvdose::store {
@@ -108,24 +111,65 @@ Result<Store> Store::open(const std::string& path, int busy_timeout_ms) {
   auto c = Connection::open(path, Connection::Mode::read_write_create, busy_timeout_ms);
   if (!c) return c.error();
   Store store(std::move(*c));
+  // Found now, not at the first minute's write: a daemon that cannot store must not start.
+  if (store.db_.read_only())
+    return make_error("database " + path + ": opened read-only (file permissions, a read-only mount or an "
+                      "immutable file); uvdosed must be able to write it");
   try {
+    // Another application's file is refused before anything in it changes (WAL is a change).
+    const int version = store.schema_version();
+    std::vector<std::string> tables;
+    auto list = store.db_.prepare("SELECT name FROM sqlite_master WHERE type = 'table' ORDER BY name");
+    while (list.step()) tables.push_back(list.text(0));
+    const bool ours = std::find(tables.begin(), tables.end(), "minute") != tables.end();
+    if ((version == 0 && !tables.empty()) || (version > 0 && !ours)) {
+      std::string names;
+      for (std::size_t i = 0; i < tables.size() && i < 5; ++i) names += (i ? ", " : "") + tables[i];
+      return make_error("database " + path + ": not a uvdose database (schema version " + std::to_string(version) +
+                        ", tables " + names + "); left untouched");
+    }
+    if (version > kSchemaVersion)
+      return make_error("database " + path + ": schema version " + std::to_string(version) +
+                        " is newer than this uvdosed (" + std::to_string(kSchemaVersion) + ")");
+    if (auto wal = store.db_.enable_wal(); !wal) return wal.error();
     auto check = store.db_.prepare("PRAGMA quick_check");
     check.step();
     if (std::string verdict = check.text(0); verdict != "ok")
       return make_error("database " + path + ": quick_check failed: " + verdict);
-    const int version = store.schema_version();
-    if (version > kSchemaVersion)
-      return make_error("database " + path + ": schema version " + std::to_string(version) +
-                        " is newer than this uvdosed (" + std::to_string(kSchemaVersion) + ")");
     store.migrate();
   } catch (const SqliteError& e) {
     return make_error("database " + path + ": " + e.what());
   }
+  store.remember_file();
   return store;
 }
 
+void Store::remember_file() {
+  struct stat st{};
+  if (::stat(db_.path().c_str(), &st) == 0)
+    file_ = FileIdentity{static_cast<std::uint64_t>(st.st_dev), static_cast<std::uint64_t>(st.st_ino)};
+}
+
+void Store::keep_wal_files_on_close() {
+  int persist = 1;
+  sqlite3_file_control(db_.handle(), "main", SQLITE_FCNTL_PERSIST_WAL, &persist);
+}
+
+Status Store::check_file() const {
+  if (!file_) return Ok{};
+  struct stat st{};
+  const std::string& path = db_.path();
+  if (::stat(path.c_str(), &st) != 0)
+    return make_error("database " + path + " was deleted while open: writes would go to a file nobody can read");
+  if (static_cast<std::uint64_t>(st.st_dev) != file_->device || static_cast<std::uint64_t>(st.st_ino) != file_->inode)
+    return make_error("database " + path + " was replaced by another file while open (inode " + std::to_string(file_->inode) +
+                      " -> " + std::to_string(st.st_ino) + ")");
+  return Ok{};
+}
+
 Result<Store> Store::attach(const std::string& path, int busy_timeout_ms) {
-  auto c = Connection::open(path, Connection::Mode::read_write_create, busy_timeout_ms);
+  // Never creates: a deleted database must not come back empty from a reader's request.
+  auto c = Connection::open(path, Connection::Mode::read_write, busy_timeout_ms);
   if (!c) return c.error();
   Store store(std::move(*c));
   try {
@@ -135,6 +179,7 @@ Result<Store> Store::attach(const std::string& path, int busy_timeout_ms) {
   } catch (const SqliteError& e) {
     return make_error("database " + path + ": " + e.what());
   }
+  store.remember_file();
   return store;
 }
 

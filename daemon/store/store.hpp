@@ -122,15 +122,28 @@ class Store {
   void mark_failed(std::int64_t id, int attempts, std::int64_t next_attempt_utc_ms, const std::string& error);
   std::int64_t pending_notifications();
 
+  // The file opened is still at its path (the loop checks it every minute): an error names a
+  // deleted or replaced database, whose writes would be lost.
+  Status check_file() const;
+  const std::string& path() const { return db_.path(); }
+  // Before letting go of a connection whose file was deleted or replaced: SQLite deletes the
+  // -wal and -shm files *by name* when a WAL connection closes, which would be the new file's.
+  void keep_wal_files_on_close();
+
   void apply_retention(const RetentionPolicy& policy, std::int64_t now_utc_s);
   void backup_to(const std::string& path);  // VACUUM INTO
 
   Connection& connection() { return db_; }
 
  private:
+  struct FileIdentity {
+    std::uint64_t device = 0, inode = 0;
+  };
   explicit Store(Connection db) : db_(std::move(db)) {}
   void migrate();
+  void remember_file();
   Connection db_;
+  std::optional<FileIdentity> file_;  // of the file Store::open opened
 };
 
 }  // namespace uvdose::store

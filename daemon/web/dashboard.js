@@ -2,8 +2,13 @@
 // No libraries: the page must work from the daemon's own files with nothing fetched elsewhere.
 'use strict';
 
-const token = new URLSearchParams(location.search).get('token');
-const withToken = (url) => token ? url + (url.includes('?') ? '&' : '?') + 'token=' + encodeURIComponent(token) : url;
+// A token given once in the page's address (/?token=...) moves to a same-site cookie, which every
+// request of the page (fetch, images, the event stream) carries; the API refuses tokens in URLs.
+const urlToken = new URLSearchParams(location.search).get('token');
+if (urlToken) {
+  document.cookie = 'uvdose_token=' + encodeURIComponent(urlToken) + '; path=/; SameSite=Strict';
+  history.replaceState(null, '', location.pathname);
+}
 const $ = (id) => document.getElementById(id);
 const fmt = (v, digits = 3) => (v === null || v === undefined) ? '–' : Number(v).toFixed(digits);
 const curve = [];  // today's minutes: {t, g, d, b} in W/m2
@@ -219,7 +224,7 @@ function showProfiles(profiles, minute) {
   for (const p of profiles) {
     const card = profileCard(p);
     for (const img of card.querySelectorAll('.maps img')) {
-      loadMap(img, withToken(`/api/v1/profiles/${encodeURIComponent(p.name)}/map.png?view=${img.dataset.view}` +
+      loadMap(img, (`/api/v1/profiles/${encodeURIComponent(p.name)}/map.png?view=${img.dataset.view}` +
                              `&m=${minute ? minute.minute_utc_s : 0}`));
     }
     const rows = [];
@@ -278,7 +283,7 @@ function refreshAlerts() {
   if (alertsInFlight) return alertsInFlight;
   alertsInFlight = (async () => {
     try {
-      const r = await fetch(withToken('/api/v1/alerts?active=1&limit=50'));
+      const r = await fetch('/api/v1/alerts?active=1&limit=50');
       const {alerts} = await r.json();
       const ul = $('alerts');
       const items = alerts.map((a) => {
@@ -309,17 +314,17 @@ function refreshAlerts() {
 }
 
 async function loadToday() {
-  const status = await (await fetch(withToken('/api/v1/status'))).json();
+  const status = await (await fetch('/api/v1/status')).json();
   stationZone = status.station.timezone;
   $('station-name').textContent = 'uvdose · ' + status.station.name;
   $('station-place').textContent = `${status.station.latitude_deg.toFixed(3)}°, ${status.station.longitude_deg.toFixed(3)}°, ` +
       `${status.station.elevation_m} m · ${stationZone}`;
   document.title = 'uvdose: ' + status.station.name;
-  const hist = await (await fetch(withToken('/api/v1/history?limit=1440'))).json();
+  const hist = await (await fetch('/api/v1/history?limit=1440')).json();
   const today = hist.minutes.length ? hist.minutes[hist.minutes.length - 1].time.slice(0, 10) : null;
   for (const m of hist.minutes) if (m.time.slice(0, 10) === today) addToCurve(m);
-  const {profiles} = await (await fetch(withToken('/api/v1/profiles'))).json();
-  const current = await fetch(withToken('/api/v1/current'));
+  const {profiles} = await (await fetch('/api/v1/profiles')).json();
+  const current = await fetch('/api/v1/current');
   const minute = current.ok ? await current.json() : null;
   if (minute) showMinute(minute);
   showProfiles(profiles, minute);
@@ -327,7 +332,7 @@ async function loadToday() {
 }
 
 function follow() {
-  const es = new EventSource(withToken('/api/v1/events'));
+  const es = new EventSource('/api/v1/events');
   const main = document.querySelector('main');
   es.onopen = () => { $('connection').textContent = 'live'; };
   es.onerror = () => { $('connection').textContent = 'reconnecting…'; };

@@ -89,6 +89,24 @@ def daily_doses(db_path, day):
         "WHERE local_day = ?", (day,))}
 
 
+def wait_for(predicate, timeout_s, what, poll_s=0.05):
+    """Polls `predicate` until it holds; AssertionError naming `what` after `timeout_s`."""
+    deadline = time.time() + timeout_s
+    while time.time() < deadline:
+        if predicate():
+            return
+        time.sleep(poll_s)
+    raise AssertionError("timed out waiting for " + what)
+
+
+def minute_count(db_path):
+    """Stored minutes, or 0 while the database does not exist yet."""
+    try:
+        return db_rows(db_path, "SELECT count(*) FROM minute")[0][0]
+    except Exception:
+        return 0
+
+
 def relative_difference(a, b):
     scale = max(abs(a), abs(b), 1e-300)
     return abs(a - b) / scale

@@ -16,7 +16,7 @@ import daemon_harness as h  # noqa: E402
 
 uvdosed = sys.argv[1]
 START, UNTIL, DAY, SPEED = "2024-06-20T22:00:00Z", "2024-06-21T22:00:00Z", "2024-06-21", 750
-KILLS = 10
+KILLS = int(os.environ.get("UVDOSE_KILLS", "10"))  # the fault matrix (docs/reliability.md) was also run with 20
 
 
 def main():

@@ -18,20 +18,8 @@ import daemon_harness as h  # noqa: E402
 uvdosed, uvdose = sys.argv[1], sys.argv[2]
 
 
-def wait_for(predicate, timeout_s, what):
-    deadline = time.time() + timeout_s
-    while time.time() < deadline:
-        if predicate():
-            return
-        time.sleep(0.05)
-    raise AssertionError("timed out waiting for " + what)
-
-
-def minutes(db):
-    try:
-        return h.db_rows(db, "SELECT count(*) FROM minute")[0][0]
-    except Exception:
-        return 0
+wait_for = h.wait_for
+minutes = h.minute_count
 
 
 def main():

@@ -61,6 +61,27 @@ TEST(Calibration, TemperatureBandAroundTheSetPoint) {
   EXPECT_TRUE(b.out_of_band(std::nan("")));
 }
 
+// A detector temperature of 1e300 (a checksum-valid line) is no temperature: not recorded, and
+// the minute is flagged as out of band.
+TEST(Calibration, AnImpossibleDetectorTemperatureIsNotRecorded) {
+  TemperatureBand b;
+  for (double t : {1e300, -273.0, 150.0}) {
+    Reading r;
+    ChannelReading c;
+    c.value = t;
+    file_source(r, c, /*is_temperature=*/true, b);
+    EXPECT_FALSE(r.detector_temperature_c) << t;
+    EXPECT_TRUE(r.temperature_out_of_band) << t;
+  }
+  Reading r;
+  ChannelReading c;
+  c.value = 25.5;
+  file_source(r, c, true, b);
+  ASSERT_TRUE(r.detector_temperature_c);
+  EXPECT_EQ(*r.detector_temperature_c, 25.5);
+  EXPECT_FALSE(r.temperature_out_of_band);
+}
+
 UtcMillis at(int s) { return UtcMillis(std::chrono::seconds(1718964000 + s)); }
 
 TEST(ChannelEvaluator, ScaleCalibrateAndRangeCheck) {

@@ -1,5 +1,7 @@
 // The [http] table: one definition of a loopback bind (parsed addresses, not prefixes) shared
-// with the server, and tokens that are real secrets (16 or more characters, none blank).
+// with the server, and tokens that are real secrets (16 or more characters, none blank). One
+// validation for --check-config, start and reload (resolutions, alert zones); the keys a reload
+// cannot apply; [log] and the spill directory.
 #include <gtest/gtest.h>
 
 #include "daemon/config/daemon_config.hpp"
@@ -44,6 +46,50 @@ TEST(DaemonConfigHttp, BlankOrShortTokensAreRefused) {
   }
   // A short token is refused on loopback too: it would guard acknowledging alerts.
   EXPECT_FALSE(with_http("token = \"short\"\n"));
+}
+
+Result<DaemonConfig> with_tables(const std::string& tables) {
+  const std::string text = "[station]\nlatitude_deg = 46.8\nlongitude_deg = 6.9\n[storage]\ndatabase = \"/tmp/x.db\"\n" + tables;
+  return parse_daemon_config(toml::parse(text), "uvdosed.toml");
+}
+
+// --check-config once approved what the start refused: both go through this parse now.
+TEST(DaemonConfigValidation, ResolutionAndAlertZonesAreCheckedWhereTheyAreWritten) {
+  auto c = with_tables("[engine]\nresolution = \"ultra\"\n");
+  ASSERT_FALSE(c);
+  EXPECT_NE(c.message().find("uvdosed.toml:7: engine.resolution"), std::string::npos) << c.message();
+  EXPECT_TRUE(with_tables("[engine]\nresolution = \"medium\"\n"));
+  for (const char* zone : {"tail", "nosee"}) {
+    auto a = with_tables(std::string("[[alert]]\nname = \"a\"\nzone = \"") + zone + "\"\nthreshold = 1\n");
+    ASSERT_FALSE(a) << zone;
+    EXPECT_NE(a.message().find(std::string("uvdosed.toml:8: alert[0].zone: no zone '") + zone + "' on the body"), std::string::npos)
+        << a.message();
+  }
+  EXPECT_TRUE(with_tables("[[alert]]\nname = \"a\"\nzone = \"nose\"\nthreshold = 1\n"));
+}
+
+TEST(DaemonConfigValidation, AReloadNamesTheKeysThatNeedARestart) {
+  auto a = with_tables("[http]\nport = 8080\ntoken = \"0123456789abcdef\"\n");
+  auto b = with_tables("[http]\nport = 8081\ntoken = \"fedcba9876543210\"\n[engine]\nresolution = \"medium\"\n[sky]\nalbedo = 0.1\n");
+  ASSERT_TRUE(a && b);
+  EXPECT_EQ(keys_needing_restart(*a, *b), (std::vector<std::string>{"[http] port", "[engine] resolution"}));
+  EXPECT_TRUE(keys_needing_restart(*a, *a).empty());
+  auto token_only = with_tables("[http]\nport = 8080\ntoken = \"fedcba9876543210\"\n");
+  ASSERT_TRUE(token_only);
+  EXPECT_TRUE(keys_needing_restart(*a, *token_only).empty()) << "a new token is applied, not refused";
+}
+
+TEST(DaemonConfigValidation, LogLevelAndSpillDirectory) {
+  auto d = parse_daemon_config(toml::parse("[station]\nlatitude_deg = 46.8\nlongitude_deg = 6.9\n[storage]\ndatabase = \"db/x.db\"\n"
+                                           "spill_dir = \"/mnt/spill\"\n[log]\nlevel = \"debug\"\n"),
+                               "/etc/uvdose/uvdosed.toml");
+  ASSERT_TRUE(d) << d.message();
+  EXPECT_EQ(d->log.level, "debug");
+  EXPECT_EQ(d->storage.spill_dir, "/mnt/spill");
+  EXPECT_EQ(d->storage.database, "/etc/uvdose/db/x.db");
+  auto bad = with_tables("[log]\nlevel = \"loud\"\n");
+  ASSERT_FALSE(bad);
+  EXPECT_NE(bad.message().find("log.level"), std::string::npos) << bad.message();
 }
 
 }  // namespace

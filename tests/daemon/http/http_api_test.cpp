@@ -1,6 +1,7 @@
 // The HTTP API over real loopback HTTP against a real SQLite file and a published snapshot:
 // every endpoint, every error case (problem details), tokens, the event stream with
-// Last-Event-ID, metrics names, and hostile requests (always a 4xx, never a crash).
+// Last-Event-ID, metrics names, hostile requests (always a 4xx, never a crash), and resource
+// limits (header lines, chunked bodies, slow heads, a full pool, range sizes) answered at once.
 #include <gtest/gtest.h>
 #include <httplib.h>
 #include <nlohmann/json.hpp>
@@ -71,6 +72,7 @@ class HttpApiTest : public ::testing::Test {
     o.database_path = db_;
     o.static_dir = (dir_ / "web").string();
     o.max_event_streams = 4;
+    o.limits.head_deadline = std::chrono::milliseconds(1500);  // short, so a slow head is cut quickly here
     MapRenderer r;
     r.png = [](const daemon::Snapshot&, const std::string&, const std::string& view) { return "PNG:" + view; };
     server_ = std::make_unique<HttpServer>(o, snapshots_, events_, r);
@@ -105,6 +107,8 @@ class HttpApiTest : public ::testing::Test {
       if (n <= 0) break;
       sent += static_cast<std::size_t>(n);
     }
+    timeval tv{4, 0};  // an answer that takes longer counts as none (the POST without a body hung 5 s)
+    ::setsockopt(fd, SOL_SOCKET, SO_RCVTIMEO, &tv, sizeof tv);
     char buf[512] = {0};
     ssize_t n = ::recv(fd, buf, sizeof buf - 1, 0);
     ::close(fd);
@@ -285,6 +289,130 @@ TEST_F(HttpApiTest, ASecondServerOnTheSamePortIsRefused) {
   auto r = client_->Get("/api/v1/status");
   ASSERT_TRUE(r);
   EXPECT_EQ(r->status, 200);
+}
+
+// The token is never taken from a URL (URLs end up in logs); the dashboard's cookie works for
+// reads but not for writes (a cookie goes with any request a browser is tricked into making);
+// a new token replaces the old one at once.
+TEST_F(HttpApiTest, TokenFromHeaderOrCookieNeverFromTheUrlAndRotatedAtOnce) {
+  expect_problem(client_->Get("/api/v1/status?token=0123456789abcdef0123"), 400);
+  const std::string ack = "/api/v1/alerts/" + std::to_string(alert_id_) + "/acknowledge";
+  expect_problem(client_->Post(ack + "?token=0123456789abcdef0123"), 400);
+  httplib::Headers cookie = {{"Cookie", "theme=dark; uvdose_token=0123456789abcdef0123"}};
+  expect_problem(client_->Post(ack, cookie, "", "application/json"), 401);
+  auto page = client_->Get("/?token=0123456789abcdef0123");  // the page itself moves it to the cookie
+  ASSERT_TRUE(page);
+  EXPECT_EQ(page->status, 200);
+  server_->set_token("a-brand-new-token-0042");
+  httplib::Headers old_token = {{"Authorization", "Bearer 0123456789abcdef0123"}};
+  expect_problem(client_->Post(ack, old_token, "", "application/json"), 401);
+  httplib::Headers new_token = {{"Authorization", "Bearer a-brand-new-token-0042"}};
+  auto r = client_->Post(ack, new_token, "", "application/json");
+  ASSERT_TRUE(r);
+  EXPECT_EQ(r->status, 200) << r->body;
+}
+
+TEST_F(HttpApiTest, ResourceLimitsAreAnsweredAtOnce) {
+  // 200 header lines (50,000 were once accepted and kept in memory).
+  std::string many = "GET /api/v1/status HTTP/1.1\r\nHost: x\r\n";
+  for (int i = 0; i < 200; ++i) many += "X-Pad-" + std::to_string(i) + ": " + std::string(100, 'a') + "\r\n";
+  EXPECT_EQ(raw_status(many + "\r\n") / 100, 4);
+  // A chunked body past the payload limit (chunked bodies once bypassed the 64 KiB limit).
+  std::string chunked = "POST /api/v1/alerts/1/acknowledge HTTP/1.1\r\nHost: x\r\nTransfer-Encoding: chunked\r\n\r\n";
+  for (int i = 0; i < 40; ++i) chunked += "1000\r\n" + std::string(4096, 'b') + "\r\n";
+  chunked += "0\r\n\r\n";
+  EXPECT_EQ(raw_status(chunked) / 100, 4);
+  // A POST without a body is answered now, not after the read timeout.
+  EXPECT_EQ(raw_status("POST /api/v1/alerts/1/acknowledge HTTP/1.1\r\nHost: x\r\n\r\n"), 401);
+  // Ranges: /api/v1/daily is bounded like the history.
+  expect_problem(client_->Get("/api/v1/daily?from=2020-01-01&to=2024-06-21"), 400);
+  auto ok = client_->Get("/api/v1/daily?from=2024-01-01&to=2024-06-21");
+  ASSERT_TRUE(ok);
+  EXPECT_EQ(ok->status, 200);
+  auto r = client_->Get("/api/v1/status");
+  ASSERT_TRUE(r);
+  EXPECT_EQ(r->status, 200);
+}
+
+// A head that never finishes holds a worker until its deadline, no longer; when slow clients fill
+// every worker and the queue, a new connection gets 503 at once instead of waiting behind them.
+TEST_F(HttpApiTest, SlowHeadsAreCutAndAFullPoolAnswers503) {
+  auto open_slow = [this] {
+    int fd = ::socket(AF_INET, SOCK_STREAM, 0);
+    sockaddr_in addr{};
+    addr.sin_family = AF_INET;
+    addr.sin_port = htons(static_cast<uint16_t>(server_->port()));
+    addr.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+    EXPECT_EQ(::connect(fd, reinterpret_cast<sockaddr*>(&addr), sizeof addr), 0);
+    const std::string part = "GET /api/v1/status HTTP/1.1\r\nHost: x\r\n";  // and nothing more
+    EXPECT_EQ(::send(fd, part.data(), part.size(), MSG_NOSIGNAL), static_cast<ssize_t>(part.size()));
+    return fd;
+  };
+  // One slow head: cut at its deadline (1.5 s here) with a 4xx, well before a recv timeout of 4 s.
+  {
+    const int fd = open_slow();
+    timeval tv{4, 0};
+    ::setsockopt(fd, SOL_SOCKET, SO_RCVTIMEO, &tv, sizeof tv);
+    char buf[256] = {0};
+    const ssize_t n = ::recv(fd, buf, sizeof buf - 1, 0);
+    ::close(fd);
+    ASSERT_GT(n, 12) << "no answer to a head that never ends";
+    EXPECT_EQ(std::atoi(buf + 9) / 100, 4) << buf;
+  }
+  // A small server: one worker and a queue of four. Five slow heads fill both; the sixth
+  // connection is answered 503 by the accept thread, at once.
+  ServerOptions o;
+  o.http.bind = "127.0.0.1";
+  o.http.port = 0;
+  o.http.threads = 1;
+  o.max_event_streams = 0;
+  o.database_path = db_;
+  o.limits.head_deadline = std::chrono::milliseconds(4000);
+  EventBroker own_events;
+  HttpServer small(o, snapshots_, own_events, MapRenderer{});
+  ASSERT_TRUE(small.start());
+  const int main_port = server_->port();
+  auto status_of = [](int port, const std::string& request) {
+    int fd = ::socket(AF_INET, SOCK_STREAM, 0);
+    sockaddr_in addr{};
+    addr.sin_family = AF_INET;
+    addr.sin_port = htons(static_cast<uint16_t>(port));
+    addr.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+    if (::connect(fd, reinterpret_cast<sockaddr*>(&addr), sizeof addr) != 0) return -1;
+    (void)::send(fd, request.data(), request.size(), MSG_NOSIGNAL);
+    timeval tv{2, 0};
+    ::setsockopt(fd, SOL_SOCKET, SO_RCVTIMEO, &tv, sizeof tv);
+    char buf[256] = {0};
+    const ssize_t n = ::recv(fd, buf, sizeof buf - 1, 0);
+    ::close(fd);
+    return n < 12 ? 0 : std::atoi(buf + 9);
+  };
+  std::vector<int> slow;
+  for (int i = 0; i < 5; ++i) {
+    int fd = ::socket(AF_INET, SOCK_STREAM, 0);
+    sockaddr_in addr{};
+    addr.sin_family = AF_INET;
+    addr.sin_port = htons(static_cast<uint16_t>(small.port()));
+    addr.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+    ASSERT_EQ(::connect(fd, reinterpret_cast<sockaddr*>(&addr), sizeof addr), 0);
+    const std::string part = "GET /api/v1/status HTTP/1.1\r\n";  // and nothing more
+    (void)::send(fd, part.data(), part.size(), MSG_NOSIGNAL);
+    slow.push_back(fd);
+    // The first goes to the worker, the others wait in the queue: let the worker take it first.
+    if (i == 0) std::this_thread::sleep_for(std::chrono::milliseconds(200));
+  }
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  EXPECT_EQ(status_of(small.port(), "GET /api/v1/status HTTP/1.1\r\nHost: x\r\n\r\n"), 503);
+  for (int fd : slow) ::close(fd);
+  // Once they are gone, it answers again.
+  int status = 0;
+  for (int i = 0; i < 40 && status != 200; ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+    status = status_of(small.port(), "GET /api/v1/status HTTP/1.1\r\nHost: x\r\n\r\n");
+  }
+  EXPECT_EQ(status, 200);
+  small.stop();
+  EXPECT_EQ(status_of(main_port, "GET /api/v1/status HTTP/1.1\r\nHost: x\r\n\r\n"), 200);
 }
 
 }  // namespace

@@ -1,6 +1,8 @@
 // The minute loop in process, on a stepped clock, with the simulated instrument over loopback
 // Modbus TCP and a real SQLite file: a database that refuses writes (read-only, then full) keeps
-// the loop going with minutes held in memory, and they are written once it accepts writes again;
+// the loop going with minutes in the spill journal (fsync'd, beside the database or in the spill
+// directory; memory only when no journal takes them), written once it accepts writes again or at
+// the next start; a deleted database file is put back; a shutdown with minutes not kept is an error;
 // short gaps are interpolated and flagged; a reload keeps the doses, a refused one too; a
 // profile's day turns at its own midnight.
 #include <gtest/gtest.h>
@@ -12,6 +14,7 @@
 
 #include "daemon/config/daemon_config.hpp"
 #include "daemon/loop/minute_loop.hpp"
+#include "daemon/store/minute_journal.hpp"
 #include "engine/exposure/mannequin_provider.hpp"
 
 namespace uvdose::daemon {
@@ -116,7 +119,7 @@ class MinuteLoopTest : public ::testing::Test {
   std::unique_ptr<MinuteLoop> loop_;
 };
 
-TEST_F(MinuteLoopTest, ReadOnlyThenFullDatabaseKeepsMinutesInMemoryAndWritesThemLater) {
+TEST_F(MinuteLoopTest, ReadOnlyThenFullDatabaseKeepsMinutesInTheJournalAndWritesThemLater) {
   start();
   for (int i = 0; i < 3; ++i) minute();
   EXPECT_EQ(count("SELECT count(*) FROM minute"), 3);
@@ -126,12 +129,19 @@ TEST_F(MinuteLoopTest, ReadOnlyThenFullDatabaseKeepsMinutesInMemoryAndWritesThem
   for (int i = 0; i < 3; ++i) minute();
   auto snap = snapshots_.load();
   EXPECT_FALSE(snap->database_error.empty());
-  EXPECT_EQ(snap->pending_commits, 3u);
-  EXPECT_GT(snap->profiles.at(0).zones.at(0).total_jm2, dose_3);  // doses go on in memory
+  EXPECT_EQ(snap->pending_commits, 0u);
+  EXPECT_EQ(snap->journal_minutes, 3u);
+  EXPECT_EQ(store::journal_record_count((dir_ / "uvdose.db.journal").string()), 3u);
+  ASSERT_FALSE(snap->active_alerts.empty());
+  EXPECT_EQ(snap->active_alerts.front().kind, "storage");  // the operator sees it as an alert
+  EXPECT_GT(snap->profiles.at(0).zones.at(0).total_jm2, dose_3);  // doses go on
   store_->connection().exec("PRAGMA query_only = 0");
-  minute();  // writable again: the held minutes go first, then this one
+  minute();  // writable again: the journal's minutes go first, then this one
   EXPECT_TRUE(snapshots_.load()->database_error.empty()) << snapshots_.load()->database_error;
   EXPECT_EQ(snapshots_.load()->pending_commits, 0u);
+  EXPECT_EQ(snapshots_.load()->journal_minutes, 0u);
+  EXPECT_FALSE(fs::exists(dir_ / "uvdose.db.journal"));
+  EXPECT_TRUE(snapshots_.load()->active_alerts.empty() || snapshots_.load()->active_alerts.front().kind != "storage");
   EXPECT_EQ(count("SELECT count(*) FROM minute"), 7);
 
   // Full: no page may be added beyond what the file has now.
@@ -145,6 +155,8 @@ TEST_F(MinuteLoopTest, ReadOnlyThenFullDatabaseKeepsMinutesInMemoryAndWritesThem
   snap = snapshots_.load();
   EXPECT_TRUE(snap->database_error.empty()) << snap->database_error;
   EXPECT_EQ(snap->pending_commits, 0u);
+  EXPECT_EQ(snap->journal_minutes, 0u);
+  EXPECT_TRUE(loop_->finish_storage());
   const auto processed = static_cast<std::int64_t>(snap->minutes_processed);
   EXPECT_EQ(count("SELECT count(*) FROM minute"), processed);
   EXPECT_EQ(count("SELECT count(DISTINCT minute_utc) FROM minute"), processed);
@@ -154,6 +166,91 @@ TEST_F(MinuteLoopTest, ReadOnlyThenFullDatabaseKeepsMinutesInMemoryAndWritesThem
   s.bind(1, snap->profiles.at(0).zones.at(0).zone);
   ASSERT_TRUE(s.step());
   EXPECT_DOUBLE_EQ(s.real(0), snap->profiles.at(0).zones.at(0).total_jm2);
+}
+
+// Stopped while the database refuses writes: the journal keeps the minutes (it once exited 0 with
+// them in memory, and they were gone); the next start writes them before anything new.
+TEST_F(MinuteLoopTest, MinutesJournaledAtShutdownAreImportedAtTheNextStart) {
+  start();
+  for (int i = 0; i < 2; ++i) minute();
+  store_->connection().exec("PRAGMA query_only = 1");
+  for (int i = 0; i < 5; ++i) minute();
+  const double dose = snapshots_.load()->profiles.at(0).zones.at(0).total_jm2;
+  EXPECT_TRUE(loop_->finish_storage());  // kept (in the journal): not an error
+  EXPECT_EQ(count("SELECT count(*) FROM minute"), 2);
+  start();  // imports the journal, then resumes after its last minute
+  EXPECT_EQ(count("SELECT count(*) FROM minute"), 7);
+  EXPECT_FALSE(fs::exists(dir_ / "uvdose.db.journal"));
+  minute();
+  EXPECT_EQ(count("SELECT count(*) FROM minute"), 8);
+  EXPECT_EQ(count("SELECT max(minute_utc) - min(minute_utc) FROM minute"), 7 * 60);
+  EXPECT_GT(snapshots_.load()->profiles.at(0).zones.at(0).total_jm2, dose);  // the day goes on from the journaled doses
+}
+
+// The journal beside the database cannot be written (here: its name is taken by a directory, as
+// when that disk is the full one): the spill directory takes the minutes. When no journal takes
+// them, memory holds them and the shutdown names what is lost.
+TEST_F(MinuteLoopTest, SpillDirectoryTakesOverAndAShutdownWithMinutesOnlyInMemoryIsAnError) {
+  const fs::path spill = dir_ / "spill";
+  start("", 0, "spill_dir = \"spill\"\n");
+  minute();
+  fs::create_directories(dir_ / "uvdose.db.journal");  // not a file: appends fail
+  store_->connection().exec("PRAGMA query_only = 1");
+  for (int i = 0; i < 3; ++i) minute();
+  auto snap = snapshots_.load();
+  EXPECT_EQ(snap->journal_minutes, 3u);
+  ASSERT_EQ(snap->journal_files.size(), 1u);
+  EXPECT_EQ(fs::path(snap->journal_files[0]), spill / "uvdose.db.journal");
+  EXPECT_EQ(store::journal_record_count((spill / "uvdose.db.journal").string()), 3u);
+
+  // Now the spill directory fails too (its journal's name taken by a directory): memory only.
+  fs::rename(spill / "uvdose.db.journal", dir_ / "kept.journal");
+  fs::create_directories(spill / "uvdose.db.journal");
+  minute();
+  minute();
+  snap = snapshots_.load();
+  EXPECT_EQ(snap->pending_commits, 2u);
+  EXPECT_FALSE(snap->journal_error.empty());
+  const Status kept = loop_->finish_storage();
+  ASSERT_FALSE(kept);
+  EXPECT_NE(kept.message().find("2 minute(s) from 2024-06-21T10:04:00Z to 2024-06-21T10:05:00Z could not be kept"),
+            std::string::npos) << kept.message();
+}
+
+// `rm uvdose.db*` under the running loop: it notices at the next minute (the file's device and
+// inode), never writes to the deleted file, puts the open database back at its path and goes on.
+TEST_F(MinuteLoopTest, ADeletedDatabaseFileIsNoticedAndPutBackWithNothingLost) {
+  start();
+  for (int i = 0; i < 3; ++i) minute();
+  for (const char* f : {"uvdose.db", "uvdose.db-wal", "uvdose.db-shm"}) fs::remove(dir_ / f);
+  minute();
+  ASSERT_TRUE(fs::exists(dir_ / "uvdose.db"));
+  minute();
+  EXPECT_TRUE(snapshots_.load()->database_error.empty()) << snapshots_.load()->database_error;
+  // A fresh connection to the file at the path sees every minute, those before the deletion too.
+  auto fresh = store::Store::open_read_only((dir_ / "uvdose.db").string());
+  ASSERT_TRUE(fresh) << fresh.message();
+  auto s = fresh->connection().prepare("SELECT count(*), count(DISTINCT minute_utc) FROM minute");
+  ASSERT_TRUE(s.step());
+  EXPECT_EQ(s.int64(0), 5);
+  EXPECT_EQ(s.int64(1), 5);
+  EXPECT_TRUE(loop_->finish_storage());
+}
+
+// Replaced by another file: not ours to touch; the minutes go to the journal, loudly.
+TEST_F(MinuteLoopTest, AReplacedDatabaseFileIsNotWrittenAndMinutesGoToTheJournal) {
+  start();
+  minute();
+  fs::rename(dir_ / "uvdose.db", dir_ / "moved.db");
+  std::ofstream(dir_ / "uvdose.db") << "someone else's file";
+  minute();
+  minute();
+  const auto snap = snapshots_.load();
+  EXPECT_NE(snap->database_error.find("replaced"), std::string::npos) << snap->database_error;
+  EXPECT_EQ(snap->journal_minutes, 2u);
+  std::ifstream in(dir_ / "uvdose.db");
+  std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  EXPECT_EQ(text, "someone else's file");
 }
 
 TEST_F(MinuteLoopTest, DeadInstrumentMinutesAreMissingAndShortGapsInterpolated) {
@@ -219,9 +316,12 @@ TEST_F(MinuteLoopTest, ARefusedReloadKeepsTheDosesAndTheLoopRunning) {
   const double before = snapshots_.load()->profiles.at(0).zones.at(0).total_jm2;
   ASSERT_GT(before, 0);
   const std::string bad = (dir_ / "bad.toml").string();
-  std::ofstream(bad) << config_text("", 0, "[[alert]]\nname = \"x\"\nprofile = \"walker\"\nzone = \"no_such_zone\"\nthreshold = 1\n");
+  std::ofstream(bad) << config_text("", 0, "[[alert]]\nname = \"x\"\nprofile = \"walker\"\nzone = \"nose\"\nthreshold = 1\n");
   auto cfg = config::load_daemon_config(bad);
   ASSERT_TRUE(cfg) << cfg.message();
+  // The parse refuses an unknown zone now (one validation for --check-config, start and reload);
+  // the loop's own check stays as the last line, and it must give the doses back when it refuses.
+  cfg->alerts.at(0).zone = "no_such_zone";
   loop_->request_reload(*cfg);
   minute();  // the reload is tried (and refused) after this minute
   minute();

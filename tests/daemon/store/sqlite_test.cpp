@@ -65,12 +65,16 @@ class SqliteTest : public ::testing::Test {
   std::string path_;
 };
 
-TEST_F(SqliteTest, ReadWriteOpenCreatesTheFileInWalWithFullSyncAndForeignKeys) {
+// WAL is a change to the file: it comes with enable_wal (Store::open calls it once the file is
+// known to be ours), never with the open itself.
+TEST_F(SqliteTest, ReadWriteOpenCreatesTheFileWithFullSyncAndForeignKeysAndWalOnRequest) {
   ASSERT_FALSE(fs::exists(path_));
   auto c = Connection::open(path_, Mode::read_write_create, 1234);
   ASSERT_TRUE(c) << c.message();
   EXPECT_TRUE(fs::exists(path_));
   EXPECT_EQ(c->path(), path_);
+  EXPECT_EQ(pragma_text(*c, "journal_mode"), "delete");
+  ASSERT_TRUE(c->enable_wal());
   EXPECT_EQ(pragma_text(*c, "journal_mode"), "wal");
   EXPECT_EQ(pragma_text(*c, "synchronous"), "2");  // FULL
   EXPECT_EQ(pragma_text(*c, "foreign_keys"), "1");
@@ -362,6 +366,13 @@ TEST(SqliteError, TransientClassificationByPrimaryCode) {
   const SqliteError e("what it says", SQLITE_IOERR_WRITE);
   EXPECT_EQ(e.code(), SQLITE_IOERR_WRITE);
   EXPECT_STREQ(e.what(), "what it says");
+}
+
+TEST_F(SqliteTest, ReadWriteWithoutCreateNeverCreatesAFile) {
+  auto c = Connection::open(path_, Mode::read_write);
+  ASSERT_FALSE(c);
+  EXPECT_FALSE(fs::exists(path_));
+  EXPECT_NE(c.message().find(path_), std::string::npos) << c.message();
 }
 
 }  // namespace

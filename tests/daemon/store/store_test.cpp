@@ -1,10 +1,14 @@
 // The SQLite archive on a real file: schema, one transaction per minute, no double count,
-// state round trip, alerts once per day, outbox, retention, backup, read-only failures.
+// state round trip, alerts once per day, outbox, retention, backup, read-only failures, a file
+// that cannot be written refused at open, another application's file left untouched, readers that
+// never create a file, a deleted or replaced file noticed.
 #include <gtest/gtest.h>
 
 #include <unistd.h>
 
+#include <cstdlib>
 #include <filesystem>
+#include <fstream>
 
 #include "daemon/store/store.hpp"
 
@@ -167,6 +171,83 @@ TEST_F(StoreTest, ReadOnlyDatabaseFailsTransientlyAndKeepsStoredData) {
   s->commit_minute(minute(120, 2));
   EXPECT_TRUE(s->has_minute(60));
   EXPECT_TRUE(s->has_minute(120));
+}
+
+// An immutable file (chattr +i: refused to root too, like a read-only mount) is found at open,
+// not at the first minute's write.
+TEST_F(StoreTest, AFileThatCannotBeWrittenIsRefusedAtOpen) {
+  { ASSERT_TRUE(Store::open(path_)); }
+  fs::remove(path_ + "-wal");
+  fs::remove(path_ + "-shm");
+  if (std::system(("chattr +i " + path_ + " 2>/dev/null").c_str()) != 0) GTEST_SKIP() << "chattr +i unsupported here";
+  auto s = Store::open(path_);
+  std::system(("chattr -i " + path_).c_str());
+  ASSERT_FALSE(s);
+  EXPECT_NE(s.message().find("read-only"), std::string::npos) << s.message();
+  EXPECT_NE(s.message().find(path_), std::string::npos) << s.message();
+}
+
+// Another application's SQLite file: refused, and not switched to WAL (which would change it).
+TEST_F(StoreTest, AnotherApplicationsDatabaseIsRefusedAndLeftUntouched) {
+  {
+    auto c = Connection::open(path_, Connection::Mode::read_write_create);
+    ASSERT_TRUE(c);
+    c->exec("CREATE TABLE invoices (id INTEGER PRIMARY KEY)");
+  }
+  auto s = Store::open(path_);
+  ASSERT_FALSE(s);
+  EXPECT_NE(s.message().find("not a uvdose database"), std::string::npos) << s.message();
+  auto c = Connection::open(path_, Connection::Mode::read_only);
+  ASSERT_TRUE(c);
+  auto mode = c->prepare("PRAGMA journal_mode");
+  ASSERT_TRUE(mode.step());
+  EXPECT_EQ(mode.text(0), "delete");
+  auto v = c->prepare("PRAGMA user_version");
+  ASSERT_TRUE(v.step());
+  EXPECT_EQ(v.int64(0), 0);
+}
+
+// The HTTP side (acknowledge) and the outbox attach: a missing file stays missing.
+TEST_F(StoreTest, AttachNeverCreatesADatabase) {
+  auto s = Store::attach(path_);
+  EXPECT_FALSE(s);
+  EXPECT_FALSE(fs::exists(path_));
+  auto r = Store::open_read_only(path_);
+  EXPECT_FALSE(r);
+  EXPECT_FALSE(fs::exists(path_));
+}
+
+// A damaged file is refused at open (quick_check, or SQLite's own "malformed"), naming the file.
+TEST_F(StoreTest, ACorruptFileIsRefusedAtOpen) {
+  {
+    auto s = Store::open(path_);
+    ASSERT_TRUE(s);
+    for (int i = 0; i < 200; ++i) s->commit_minute(minute(60 * (i + 1), i));
+    s->connection().exec("PRAGMA wal_checkpoint(TRUNCATE)");
+  }
+  {
+    std::fstream f(path_, std::ios::in | std::ios::out | std::ios::binary);
+    f.seekp(4096);
+    const std::string junk(8192, '\xab');
+    f.write(junk.data(), static_cast<std::streamsize>(junk.size()));
+  }
+  auto s = Store::open(path_);
+  ASSERT_FALSE(s);
+  EXPECT_NE(s.message().find(path_), std::string::npos) << s.message();
+}
+
+TEST_F(StoreTest, ADeletedOrReplacedFileIsNoticed) {
+  auto s = Store::open(path_);
+  ASSERT_TRUE(s);
+  EXPECT_TRUE(s->check_file());
+  fs::rename(path_, path_ + ".moved");
+  const Status gone = s->check_file();
+  ASSERT_FALSE(gone);
+  EXPECT_NE(gone.message().find("deleted"), std::string::npos) << gone.message();
+  std::ofstream(path_) << "x";
+  const Status replaced = s->check_file();
+  ASSERT_FALSE(replaced);
+  EXPECT_NE(replaced.message().find("replaced"), std::string::npos) << replaced.message();
 }
 
 }  // namespace
