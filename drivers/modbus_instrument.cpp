@@ -5,6 +5,7 @@
 #include <spdlog/spdlog.h>
 
 #include <cerrno>
+#include <optional>
 #include <thread>
 
 namespace uvdose::drivers {
@@ -26,6 +27,33 @@ Failure classify(int err, bool tcp) {
   if (err == EMBBADDATA || err == EMBBADEXC || err == EMBUNKEXC || err == EMBMDATA || err == EMBBADSLAVE)
     return {ChannelStatus::parse_error, modbus_strerror(err), tcp};
   return {ChannelStatus::disconnected, modbus_strerror(err), true};
+}
+
+// One register block over Modbus TCP, the answer checked here: libmodbus 3.1.6 matches a TCP
+// answer's transaction and protocol ids but not its unit id, so an answer from another device
+// behind a gateway would be taken for ours. The raw request goes out with transaction id 0 (as
+// libmodbus sends raw requests); a timeout or a malformed answer closes the connection, so no
+// late answer of an earlier request can arrive on it.
+std::optional<Failure> read_tcp_block(modbus_t* ctx, int unit_id, const RegisterBlock& block, std::uint16_t* out) {
+  const int function = block.function == RegisterFunction::holding ? 0x03 : 0x04;
+  const std::uint8_t request[6] = {static_cast<std::uint8_t>(unit_id), static_cast<std::uint8_t>(function),
+                                   static_cast<std::uint8_t>(block.address >> 8), static_cast<std::uint8_t>(block.address & 0xFF),
+                                   static_cast<std::uint8_t>(block.count >> 8), static_cast<std::uint8_t>(block.count & 0xFF)};
+  if (modbus_send_raw_request(ctx, request, sizeof request) == -1) return classify(errno, true);
+  std::uint8_t answer[MODBUS_TCP_MAX_ADU_LENGTH];
+  const int n = modbus_receive_confirmation(ctx, answer);
+  if (n == -1) return classify(errno, true);
+  if (n < 9 || answer[0] != 0 || answer[1] != 0 || answer[2] != 0 || answer[3] != 0)
+    return Failure{ChannelStatus::parse_error, "answer to another transaction or protocol", true};
+  if (answer[6] != unit_id)
+    return Failure{ChannelStatus::parse_error,
+                   "answer from unit " + std::to_string(answer[6]) + ", asked unit " + std::to_string(unit_id), true};
+  if (answer[7] == (function | 0x80)) return classify(MODBUS_ENOBASE + answer[8], true);
+  if (answer[7] != function || answer[8] != 2 * block.count || n != 9 + 2 * block.count)
+    return Failure{ChannelStatus::parse_error, "answer does not match the request", true};
+  for (int i = 0; i < block.count; ++i)
+    out[i] = static_cast<std::uint16_t>(answer[9 + 2 * i] << 8 | answer[10 + 2 * i]);
+  return std::nullopt;
 }
 
 std::string raw_key(const std::uint16_t* words, int count) {
@@ -147,14 +175,21 @@ Reading ModbusInstrument::poll() {
     if (b > 0 && config_.pause_ms > 0) std::this_thread::sleep_for(std::chrono::milliseconds(config_.pause_ms));
     const RegisterBlock& block = plan_.blocks[b];
     block_words[b].resize(static_cast<std::size_t>(block.count));
-    const int rc = block.function == RegisterFunction::holding
-                       ? modbus_read_registers(ctx_.get(), block.address, block.count, block_words[b].data())
-                       : modbus_read_input_registers(ctx_.get(), block.address, block.count, block_words[b].data());
-    if (rc == block.count) {
+    std::optional<Failure> failure;
+    if (tcp) {
+      failure = read_tcp_block(ctx_.get(), config_.unit_id, block, block_words[b].data());
+    } else {
+      const int rc = block.function == RegisterFunction::holding
+                         ? modbus_read_registers(ctx_.get(), block.address, block.count, block_words[b].data())
+                         : modbus_read_input_registers(ctx_.get(), block.address, block.count, block_words[b].data());
+      if (rc != block.count)
+        failure = rc == -1 ? classify(errno, tcp) : Failure{ChannelStatus::parse_error, "short answer", tcp};
+    }
+    if (!failure) {
       exchanged = true;
       continue;
     }
-    Failure f = rc == -1 ? classify(errno, tcp) : Failure{ChannelStatus::parse_error, "short answer", tcp};
+    Failure f = *failure;
     if (f.status == ChannelStatus::modbus_exception) exchanged = true;  // the device is there and talking
     block_failure[b] = f;
     if (f.status != ChannelStatus::modbus_exception) abort = f;  // do not wait a timeout per block

@@ -150,7 +150,7 @@ void register_simulate_instrument(CLI::App& app, Runner& run) {
   sub->add_option("--detector-temperature", opt->detector_temperature_c, "detector temperature set point, C");
   sub->add_option("--faults", opt->faults,
                   "e.g. no_response:0.1,garbage:0.05 (faults: no_response, late_response, corrupt_crc, garbage, "
-                  "exception, stuck_value, out_of_range, disconnect)");
+                  "exception, wrong_unit, stuck_value, out_of_range, disconnect)");
   sub->add_option("--late-ms", opt->late_ms, "late_response: delay of the answer, ms");
   sub->add_option("--exception-code", opt->exception_code, "exception: Modbus exception code")->check(CLI::Range(1, 11));
   sub->add_option("--disconnect-ms", opt->disconnect_ms, "disconnect drawn with probability < 1: outage length, ms");

@@ -10,6 +10,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <array>
 #include <cctype>
 #include <cerrno>
 #include <condition_variable>
@@ -69,9 +70,9 @@ class LimitedStream final : public httplib::Stream {
     deadline_ = steady_clock::now() + limits_.head_deadline;
   }
   bool was_cut() const { return cut_; }
-  bool wait_readable(int timeout_ms) const { return wait_for(sock_, POLLIN, timeout_ms); }
+  bool wait_readable(int timeout_ms) const { return pos_ < end_ || wait_for(sock_, POLLIN, timeout_ms); }
 
-  bool is_readable() const override { return wait_for(sock_, POLLIN, limits_.io_timeout_s * 1000); }
+  bool is_readable() const override { return pos_ < end_ || wait_for(sock_, POLLIN, limits_.io_timeout_s * 1000); }
   bool is_writable() const override { return wait_for(sock_, POLLOUT, limits_.io_timeout_s * 1000); }
 
   ssize_t read(char* ptr, size_t size) override {
@@ -79,19 +80,28 @@ class LimitedStream final : public httplib::Stream {
     // A request that declares no body has none: its end is the end of its head (httplib would
     // otherwise read a POST without Content-Length until the read timeout).
     if (!head_ && !body_declared_) return 0;
-    int wait_ms = limits_.io_timeout_s * 1000;
-    if (head_) {
-      const auto left_ms = duration_cast<milliseconds>(deadline_ - steady_clock::now()).count();
-      if (left_ms <= 0) return cut();
-      wait_ms = static_cast<int>(std::min<long long>(wait_ms, left_ms));
+    if (pos_ == end_) {
+      int wait_ms = limits_.io_timeout_s * 1000;
+      if (head_) {
+        const auto left_ms = duration_cast<milliseconds>(deadline_ - steady_clock::now()).count();
+        if (left_ms <= 0) return cut();
+        wait_ms = static_cast<int>(std::min<long long>(wait_ms, left_ms));
+      }
+      if (!wait_for(sock_, POLLIN, wait_ms)) return head_ && steady_clock::now() >= deadline_ ? cut() : -1;
+      ssize_t n;
+      do {
+        n = ::recv(sock_, buffer_.data(), buffer_.size(), 0);
+      } while (n < 0 && errno == EINTR);
+      if (n <= 0) return n;
+      pos_ = 0;
+      end_ = static_cast<std::size_t>(n);
     }
-    if (!wait_for(sock_, POLLIN, wait_ms)) return head_ && steady_clock::now() >= deadline_ ? cut() : -1;
-    ssize_t n;
-    do {
-      n = ::recv(sock_, ptr, size, 0);
-    } while (n < 0 && errno == EINTR);
-    if (n <= 0) return n;
-    return account(ptr, static_cast<std::size_t>(n)) ? n : cut();
+    // httplib reads its head a byte at a time: it is served from the buffer, and only what it
+    // takes is counted (bytes of a pipelined next request stay for that request).
+    const std::size_t n = std::min(size, end_ - pos_);
+    std::copy_n(buffer_.data() + pos_, n, ptr);
+    pos_ += n;
+    return account(ptr, n) ? static_cast<ssize_t>(n) : cut();
   }
 
   ssize_t write(const char* ptr, size_t size) override {
@@ -145,6 +155,8 @@ class LimitedStream final : public httplib::Stream {
   std::size_t head_bytes_ = 0, lines_ = 0, body_bytes_ = 0, line_chars_ = 0;
   std::string head_text_;
   steady_clock::time_point deadline_;
+  std::array<char, 4096> buffer_{};
+  std::size_t pos_ = 0, end_ = 0;
 };
 
 class BoundedPool final : public httplib::TaskQueue {

@@ -8,7 +8,8 @@
 namespace uvdose::drivers::sim {
 namespace {
 constexpr std::array<std::string_view, kFaultCount> kNames = {
-    "no_response", "late_response", "corrupt_crc", "garbage", "exception", "stuck_value", "out_of_range", "disconnect"};
+    "no_response", "late_response", "corrupt_crc", "garbage", "exception", "stuck_value", "out_of_range", "disconnect",
+    "wrong_unit"};
 }
 
 std::string_view to_string(Fault f) { return kNames[static_cast<std::size_t>(f)]; }
@@ -60,7 +61,8 @@ FaultDecision FaultInjector::decide() {
     return p >= 1.0 || (p > 0.0 && u(rng_) < p);
   };
   FaultDecision d;
-  for (Fault f : {Fault::no_response, Fault::late_response, Fault::corrupt_crc, Fault::garbage, Fault::exception}) {
+  for (Fault f : {Fault::no_response, Fault::late_response, Fault::corrupt_crc, Fault::garbage, Fault::exception,
+                  Fault::wrong_unit}) {
     if (draw(f)) {
       d.response = f;
       break;

@@ -21,9 +21,10 @@ enum class Fault {
   exception,      // Modbus exception FaultParameters::exception_code (Modbus only)
   stuck_value,    // values freeze at the sample taken when the fault started
   out_of_range,   // irradiances replaced by FaultParameters::out_of_range_wm2
-  disconnect      // the device goes away (TCP: closed and not listening; pty: hung up and removed)
+  disconnect,     // the device goes away (TCP: closed and not listening; pty: hung up and removed)
+  wrong_unit      // Modbus: a well-formed answer from another unit id (a gateway's other device)
 };
-inline constexpr std::size_t kFaultCount = 8;
+inline constexpr std::size_t kFaultCount = 9;
 
 std::string_view to_string(Fault f);
 std::optional<Fault> fault_from_string(std::string_view text);
@@ -37,7 +38,7 @@ struct FaultParameters {
 
 // What the server does with one request.
 struct FaultDecision {
-  std::optional<Fault> response;  // no_response, late_response, corrupt_crc, garbage or exception
+  std::optional<Fault> response;  // no_response, late_response, corrupt_crc, garbage, exception or wrong_unit
   bool stuck = false;
   bool out_of_range = false;
   bool disconnect_now = false;    // a drawn (probability < 1) outage starts with this request

@@ -19,6 +19,7 @@
 #include <filesystem>
 #include <functional>
 #include <random>
+#include <span>
 
 namespace uvdose::drivers::sim {
 namespace {
@@ -35,6 +36,16 @@ std::vector<std::uint8_t> garbage_bytes(std::mt19937_64& rng, bool printable) {
 }
 
 // The answer libmodbus would send, captured through a socket pair so a fault can alter it.
+// The Modbus RTU frame check (CRC-16, polynomial 0xA001 reflected, initial 0xFFFF), low byte first on the wire.
+std::uint16_t modbus_crc16(std::span<const std::uint8_t> bytes) {
+  std::uint16_t crc = 0xFFFF;
+  for (std::uint8_t b : bytes) {
+    crc ^= b;
+    for (int i = 0; i < 8; ++i) crc = (crc & 1) ? static_cast<std::uint16_t>((crc >> 1) ^ 0xA001) : static_cast<std::uint16_t>(crc >> 1);
+  }
+  return crc;
+}
+
 std::vector<std::uint8_t> capture_reply(modbus_t* ctx, int real_fd, const std::function<void()>& reply) {
   int pair[2];
   if (::socketpair(AF_UNIX, SOCK_STREAM | SOCK_CLOEXEC, 0, pair) != 0) return {};
@@ -90,6 +101,20 @@ bool modbus_respond(ModbusSimCore& core, Station& station, int fd, const std::ui
         bytes[0] ^= 0xFF;  // MBAP transaction id: the answer no longer matches the request
         bytes[2] ^= 0xFF;  // and the protocol id is no longer 0
         bytes[3] ^= 0xFF;
+      }
+      send(bytes);
+      return true;
+    }
+    case Fault::wrong_unit: {
+      auto bytes = capture_reply(ctx, fd, [&] { modbus_reply(ctx, query, length, map); });
+      if (bytes.size() < 8) return true;
+      if (rtu) {
+        bytes[0] = static_cast<std::uint8_t>(bytes[0] % 247 + 1);  // another slave, valid CRC
+        const std::uint16_t crc = modbus_crc16({bytes.data(), bytes.size() - 2});
+        bytes[bytes.size() - 2] = static_cast<std::uint8_t>(crc & 0xFF);
+        bytes[bytes.size() - 1] = static_cast<std::uint8_t>(crc >> 8);
+      } else {
+        bytes[6] ^= 0x01;  // MBAP unit identifier
       }
       send(bytes);
       return true;

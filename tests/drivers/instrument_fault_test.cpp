@@ -194,6 +194,24 @@ TEST_P(ModbusDriverAgainstSimulator, ExceptionResponseNamesTheException) {
   expect_ok(rig.poll(), "first poll after");
 }
 
+// A well-formed answer from another unit (a gateway's other device): never taken for ours. RTU
+// refused it already (libmodbus); TCP was accepted until the driver checked the unit id itself.
+TEST_P(ModbusDriverAgainstSimulator, AnAnswerFromAnotherUnitIsAParseError) {
+  Rig rig(GetParam());
+  expect_ok(rig.poll(), "before");
+  rig.set(Fault::wrong_unit);
+  const Reading r = rig.poll();
+  expect_all(r, {ChannelStatus::parse_error}, "wrong unit");
+  if (GetParam() == Proto::tcp) {
+    EXPECT_NE(r.channels[0].detail.find("answer from unit"), std::string::npos) << r.channels[0].detail;
+  }
+  rig.clear(Fault::wrong_unit);
+  Reading after = rig.poll();
+  // A TCP connection closed on the bad answer reconnects at once.
+  for (int i = 0; i < 3 && after.channels[0].status != ChannelStatus::ok; ++i) after = rig.poll();
+  expect_ok(after, "after");
+}
+
 TEST_P(DriverAgainstSimulator, StuckValueBecomesStaleAfterStaleAfterSeconds) {
   Rig rig(GetParam());
   expect_ok(rig.poll(), "before");
