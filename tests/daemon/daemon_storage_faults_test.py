@@ -93,6 +93,13 @@ def main():
         n, distinct, span = h.db_rows(db, "SELECT count(*), count(DISTINCT minute_utc), max(minute_utc) - min(minute_utc) FROM minute")[0]
         assert n == distinct and span == (n - 1) * 60, (n, distinct, span)
 
+        # --until already reached: nothing processed (it once added a minute at every start), and
+        # a --start the database has passed is said to be ignored, not silently.
+        rc, out = h.run_daemon(uvdosed, config, "2024-06-21T10:00:00Z", "2024-06-21T10:02:00Z", 60, timeout_s=180)
+        assert rc == 0, out[-3000:]
+        assert "already reached" in out and "resuming after them instead" in out, out[-3000:]
+        assert minutes(db) == n, (minutes(db), n)
+
     # Nothing can take the minutes: the database refuses, and no journal can be created (the
     # directory is immutable). SIGTERM must not exit 0.
     with tempfile.TemporaryDirectory(prefix="uvdose_storage_lost_") as d:

@@ -1,12 +1,17 @@
 // AlertRules on a real SQLite archive: a dose rule fires once per local day of the profile (its
 // own zone), again on its next day; the stored alert and its outbox rows name the day's zone; a
-// UVI rule fires on the station's day with hysteresis; a restart finds the day's alert and stays quiet.
+// UVI rule fires on the station's day with hysteresis; a restart finds the day's alert and stays
+// quiet; an alert the database refuses is logged once with its profile and zone, then stored later.
 #include "daemon/alerts/alert_rules.hpp"
 
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <spdlog/sinks/ostream_sink.h>
+#include <spdlog/spdlog.h>
+
 #include <filesystem>
+#include <sstream>
 
 namespace uvdose::alerts {
 namespace {
@@ -136,6 +141,29 @@ TEST_F(AlertRulesTest, UviRuleHasHysteresisAndFollowsTheStationsDay) {
   rules.evaluate(minute(360, 7.0), "2024-06-22", none);  // the station's next day
   EXPECT_EQ(rules.fired_total(), 2u);
   EXPECT_EQ(count("SELECT count(DISTINCT local_day) FROM alert WHERE kind = 'uvi'"), 2);
+}
+
+// It was logged every minute, naming neither profile nor zone.
+TEST_F(AlertRulesTest, AnAlertTheDatabaseRefusesIsLoggedOnceWithProfileAndZoneAndStoredLater) {
+  std::ostringstream out;
+  auto previous = spdlog::default_logger();
+  spdlog::set_default_logger(std::make_shared<spdlog::logger>("capture", std::make_shared<spdlog::sinks::ostream_sink_mt>(out)));
+  AlertRules rules(*store_, nullptr);
+  rules.configure("Payerne", "Europe/Zurich", {dose_rule()});
+  std::map<std::string, double> totals{{"forehead", 150}};
+  ProfileDoses p{"gardener", 2, "2024-06-21", "Europe/Zurich", &totals};
+  store_->connection().exec("PRAGMA query_only = 1");
+  for (int i = 0; i < 5; ++i) rules.evaluate(minute(1718964000 + 60 * i), "2024-06-21", {&p, 1});
+  store_->connection().exec("PRAGMA query_only = 0");
+  rules.evaluate(minute(1718964300), "2024-06-21", {&p, 1});
+  spdlog::set_default_logger(previous);
+  const std::string log = out.str();
+  std::size_t lines = 0;
+  for (std::size_t at = log.find("not stored yet"); at != std::string::npos; at = log.find("not stored yet", at + 1)) ++lines;
+  EXPECT_EQ(lines, 1u) << log;
+  EXPECT_NE(log.find("profile 'gardener', zone 'forehead'"), std::string::npos) << log;
+  EXPECT_EQ(count("SELECT count(*) FROM alert"), 1);
+  EXPECT_EQ(rules.fired_total(), 1u);
 }
 
 }  // namespace
