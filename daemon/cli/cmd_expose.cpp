@@ -76,8 +76,7 @@ void register_expose(CLI::App& app, Runner& run_command) {
   sub->add_option("--time-is", cmd->time_is, "a record's time is the start (default, as BSRN) or the end of its minute")
       ->check(CLI::IsMember({"start", "end"}));
   sub->add_flag("--use-file-sun", cmd->job.use_file_sun, "take the sun from the zenith and azimuth columns");
-  sub->add_option("--mu-min", cmd->job.mu_min, "cos z below which E_b is not derived from global - diffuse")
-      ->check(CLI::Range(0.0, 1.0));
+  sub->add_option("--mu-min", cmd->job.mu_min, "cos z below which E_b is not derived from global - diffuse (0.001 to 0.5, as uvdosed)");
   sub->add_option("--albedo", cmd->job.albedo, "erythemal ground albedo when there is no reflected column")
       ->check(CLI::Range(0.0, 1.0));
   sub->add_option("--diffuse-fraction", cmd->job.diffuse_fraction, "global-only files: diffuse = fraction x global")

@@ -15,6 +15,7 @@
 #include "daemon/cli/commands.hpp"
 #include "daemon/config/station_config.hpp"
 #include "common/time.hpp"
+#include "engine/solar/input_limits.hpp"
 #include "engine/solar/spa.hpp"
 
 namespace uvdose::cli {
@@ -53,25 +54,20 @@ Result<double> parse_number(const std::string& text, const std::string& where) {
   }
 }
 
-Status check_range(double v, double lo, double hi, const std::string& where) {
-  if (v < lo || v > hi) {
-    std::ostringstream msg;
-    msg << where << ": " << v << " is outside [" << lo << ", " << hi << "]";
-    return make_error(msg.str());
-  }
-  return Ok{};
-}
-
-// `label` turns a field name into how the caller names it ("--lat", "field 'lat'").
-Status check_observer(const solar::Observer& o, const std::function<std::string(const char*)>& label) {
-  for (auto [v, lo, hi, name] :
-       {std::tuple{o.latitude_deg, -90.0, 90.0, "lat"}, std::tuple{o.longitude_deg, -180.0, 180.0, "lon"},
-        std::tuple{o.elevation_m, -1000.0, 9000.0, "elevation_m"},
-        std::tuple{o.pressure_hpa, 1.0, 1200.0, "pressure_hpa"},
-        std::tuple{o.temperature_c, -90.0, 70.0, "temperature_c"}}) {
-    if (auto s = check_range(v, lo, hi, label(name)); !s) return s;
-  }
-  return Ok{};
+// How `uvdose sun` names each input in messages: the option that sets it.
+const std::map<std::string, std::string>& option_names() {
+  static const std::map<std::string, std::string> kOption = {
+      {"lat", "--lat"},
+      {"lon", "--lon"},
+      {"elevation_m", "--elevation"},
+      {"pressure_hpa", "--pressure"},
+      {"temperature_c", "--temperature"},
+      {"refraction_deg", "--refraction"},
+      {"delta_t_s", "--delta-t"},
+      {"delta_ut1_s", "--delta-ut1"},
+      {"slope_deg", "--slope"},
+      {"azimuth_rotation_deg", "--azimuth-rotation"}};
+  return kOption;
 }
 
 std::string iso_from_local_hours(const ParsedInstant& instant, double local_hours) {
@@ -158,8 +154,15 @@ int run_csv(const SunOptions& opt, const solar::Observer& defaults) {
       if (i <= 5) *targets[i - 1] = *v;
       else ts.delta_t_s = *v;
     }
-    if (auto s = check_observer(o, [](const char* n) { return "field '" + std::string(n) + "'"; }); !s)
-      return fail(s.message());
+    // Row fields are named as fields; what the options set, as the options.
+    const std::size_t row_fields = fields.size();
+    auto label = [row_fields](const char* name) {
+      for (std::size_t i = 1; i < row_fields; ++i)
+        if (std::string(kFields[i]) == name) return "field '" + std::string(name) + "'";
+      return option_names().at(name);
+    };
+    if (auto s = solar::check_inputs(o, ts, label); !s) return fail(s.message());
+    if (auto s = solar::check_instant(instant->utc, instant->offset, "field 'time'"); !s) return fail(s.message());
     const auto d = solar::sun_direction(to_unix_seconds(instant->utc), o, ts);
     std::cout << fields[0] << ',' << o.latitude_deg << ',' << o.longitude_deg << ',' << d.zenith_deg << ','
               << d.azimuth_deg << '\n';
@@ -194,10 +197,14 @@ int run_sun(const SunOptions& opt) {
 
   if (opt.csv) return run_csv(opt, o);
 
-  static const std::map<std::string, std::string> kOption = {
-      {"lat", "--lat"}, {"lon", "--lon"}, {"elevation_m", "--elevation"}, {"pressure_hpa", "--pressure"},
-      {"temperature_c", "--temperature"}};
-  if (auto s = check_observer(o, [](const char* n) { return kOption.at(n); }); !s) {
+  // Without a station file the place must be given: 0, 0 (the Gulf of Guinea) is no default.
+  if (opt.config_path.empty() && (!opt.latitude_deg || !opt.longitude_deg)) {
+    std::cerr << "uvdose sun: " << (!opt.latitude_deg ? "--lat" : "--lon")
+              << " is required (give --lat and --lon, or --config with a [station])\n";
+    return 1;
+  }
+  const solar::TimeScale ts{opt.delta_t_s, opt.delta_ut1_s};
+  if (auto s = solar::check_inputs(o, ts, [](const char* n) { return option_names().at(n); }); !s) {
     std::cerr << "uvdose sun: " << s.message() << "\n";
     return 1;
   }
@@ -222,7 +229,10 @@ int run_sun(const SunOptions& opt) {
       return 1;
     }
   }
-  const solar::TimeScale ts{opt.delta_t_s, opt.delta_ut1_s};
+  if (auto s = solar::check_instant(instant.utc, instant.offset, "--time"); !s) {
+    std::cerr << "uvdose sun: " << s.message() << "\n";
+    return 1;
+  }
   std::cout << position_json(instant, o, ts, opt.slope_deg.has_value()).dump(2) << "\n";
   return 0;
 }
@@ -233,16 +243,16 @@ void register_sun(CLI::App& app, Runner& run) {
   auto opt = std::make_shared<SunOptions>();
   auto* sub = app.add_subcommand("sun", "solar position (NREL SPA) for an instant, or CSV rows on stdin");
   sub->add_option("--time", opt->time, "ISO 8601 instant with offset or Z (default: now)");
-  sub->add_option("--lat", opt->latitude_deg, "latitude, degrees north");
-  sub->add_option("--lon", opt->longitude_deg, "longitude, degrees east");
+  sub->add_option("--lat", opt->latitude_deg, "latitude, degrees north (required without --config)");
+  sub->add_option("--lon", opt->longitude_deg, "longitude, degrees east (required without --config)");
   sub->add_option("--elevation", opt->elevation_m, "elevation above sea level, m");
   sub->add_option("--pressure", opt->pressure_hpa, "annual mean pressure, hPa");
   sub->add_option("--temperature", opt->temperature_c, "annual mean temperature, C");
-  sub->add_option("--delta-t", opt->delta_t_s, "TT - UT1, s (default: Espenak and Meeus)");
-  sub->add_option("--delta-ut1", opt->delta_ut1_s, "UT1 - UTC, s");
-  sub->add_option("--slope", opt->slope_deg, "surface slope from horizontal, degrees");
-  sub->add_option("--azimuth-rotation", opt->azimuth_rotation_deg, "surface azimuth from south, degrees");
-  sub->add_option("--refraction", opt->refraction_deg, "atmospheric refraction at rise/set, degrees");
+  sub->add_option("--delta-t", opt->delta_t_s, "TT - UT1, s, within +-8000 (default: Espenak and Meeus)");
+  sub->add_option("--delta-ut1", opt->delta_ut1_s, "UT1 - UTC, s, within +-0.9");
+  sub->add_option("--slope", opt->slope_deg, "surface slope from horizontal, degrees, within +-360");
+  sub->add_option("--azimuth-rotation", opt->azimuth_rotation_deg, "surface azimuth from south, degrees, within +-360");
+  sub->add_option("--refraction", opt->refraction_deg, "atmospheric refraction at rise/set, degrees, 0 to 5");
   sub->add_option("--config", opt->config_path, "take the station from this uvdosed TOML file");
   sub->add_option("--tz", opt->timezone, "IANA time zone for the printed times (default: the --time offset)");
   sub->add_flag("--csv", opt->csv,

@@ -85,7 +85,34 @@ Result<std::optional<double>> field_value(const std::vector<std::string>& fields
 struct Counters {
   long records = 0, outdoors = 0, missing = 0, invalid = 0, out_of_range = 0, clipped = 0, low_sun = 0, diffuse_modelled = 0;
   std::string first_out_of_range;  // where the first one was, for the warning
+  long gaps = 0, gap_minutes = 0;  // runs of minutes with no record between two records, and their length
+  std::string first_gap;           // "<file>:<line>" of the record after the first gap
 };
+
+// The options that no flag parser checks for NaN: explicit, finite bounds (issue 13 item 9).
+Status check_options(const ExposeOptions& opt) {
+  auto outside = [](const char* option, double v, double lo, double hi, const char* why) {
+    return make_error(fmt::format("{}: {} is outside [{}, {}]{}", option, v, lo, hi, why));
+  };
+  auto in = [](double v, double lo, double hi) { return std::isfinite(v) && v >= lo && v <= hi; };
+  if (!in(opt.mu_min, sky::kMuMinLowest, sky::kMuMinHighest))
+    return outside("--mu-min", opt.mu_min, sky::kMuMinLowest, sky::kMuMinHighest, " (the range uvdosed's mu_min takes)");
+  if (!in(opt.albedo, 0.0, 1.0)) return outside("--albedo", opt.albedo, 0.0, 1.0, "");
+  if (opt.diffuse_fraction && !in(*opt.diffuse_fraction, 0.0, 1.0))
+    return outside("--diffuse-fraction", *opt.diffuse_fraction, 0.0, 1.0, "");
+  if (!in(opt.direct_table_step_deg, 0.0, 10.0)) return outside("--direct-table-step", opt.direct_table_step_deg, 0.0, 10.0, "");
+  return Ok{};
+}
+
+// A sun read from the file (--use-file-sun): zenith 0 (overhead) to 180 (nadir), azimuth within one
+// turn either way. Empty fields stay missing (NaN: the minute is flagged, as a missing reading).
+Status check_file_sun(const std::optional<double>& zenith, const std::optional<double>& azimuth, const std::string& where) {
+  if (zenith && !(std::isfinite(*zenith) && *zenith >= 0.0 && *zenith <= 180.0))
+    return make_error(fmt::format("{}: column 'zenith': {} is outside [0, 180] degrees", where, *zenith));
+  if (azimuth && !(std::isfinite(*azimuth) && *azimuth >= -360.0 && *azimuth <= 360.0))
+    return make_error(fmt::format("{}: column 'azimuth': {} is outside [-360, 360] degrees", where, *azimuth));
+  return Ok{};
+}
 
 nlohmann::json zone_json(const dose::ZoneDose& z, int skin_type) {
   const double total = z.mean.total_jm2();
@@ -145,6 +172,7 @@ int run_expose(const ExposeOptions& opt, const ExposeDependencies& deps, std::os
     err << "uvdose expose: " << message << "\n";
     return 1;
   };
+  if (auto s = check_options(opt); !s) return fail(s.message());
   auto loaded = profile::load_profile(opt.profile_path);
   if (!loaded) return fail(loaded.message());
   const int skin_type = loaded->skin_type;
@@ -175,6 +203,7 @@ int run_expose(const ExposeOptions& opt, const ExposeDependencies& deps, std::os
   if (!std::getline(in, line)) return fail(opt.irradiance_path + ": empty file");
   ++line_no;
   if (!line.empty() && line.back() == '\r') line.pop_back();
+  if (line.starts_with("\xEF\xBB\xBF")) line.erase(0, 3);  // a UTF-8 byte-order mark (spreadsheet exports)
   auto columns = read_header(line, opt.irradiance_path);
   if (!columns) return fail(columns.message());
   if (opt.use_file_sun && (columns->zenith < 0 || columns->azimuth < 0))
@@ -233,6 +262,10 @@ int run_expose(const ExposeOptions& opt, const ExposeDependencies& deps, std::os
     if (previous && minute_start <= *previous)
       return fail(where + ": time " + fields[columns->time] + " does not follow the previous record (" +
                   format_iso8601(*previous) + " minute start): minutes must ascend, each once");
+    if (previous && minute_start - *previous > minutes{1}) {
+      if (n.gaps++ == 0) n.first_gap = where;
+      n.gap_minutes += static_cast<long>((minute_start - *previous) / minutes{1}) - 1;
+    }
     previous = minute_start;
 
     sky::Measurements m;
@@ -250,6 +283,7 @@ int run_expose(const ExposeOptions& opt, const ExposeDependencies& deps, std::os
       auto a = field_value(fields, columns->azimuth, "azimuth", where);
       if (!z) return fail(z.message());
       if (!a) return fail(a.message());
+      if (auto s = check_file_sun(*z, *a, where); !s) return fail(s.message());
       const double nan = std::numeric_limits<double>::quiet_NaN();
       record.given_sun = exposure::SunGeometry{z->value_or(nan), a->value_or(nan)};
     }
@@ -286,6 +320,7 @@ int run_expose(const ExposeOptions& opt, const ExposeDependencies& deps, std::os
   nlohmann::json total_json = {{"days", days},
                                {"records", n.records},
                                {"exposed_minutes", n.outdoors},
+                               {"gaps", {{"count", n.gaps}, {"missing_minutes", n.gap_minutes}}},
                                {"flagged", {{"missing", n.missing}, {"invalid", n.invalid}, {"out_of_range", n.out_of_range}, {"negative_clipped", n.clipped},
                                             {"low_sun", n.low_sun}, {"diffuse_from_fraction", n.diffuse_modelled}}},
                                {"zones", std::move(total_zones)}};
@@ -310,6 +345,9 @@ int run_expose(const ExposeOptions& opt, const ExposeDependencies& deps, std::os
                      dose::skin_type_med_jm2(skin_type), prof.timezone);
   out << fmt::format("Records: {}  outdoors: {} min  days: {}  missing: {}  invalid: {}  out of range: {}  clipped: {}  low sun: {}\n",
                      n.records, n.outdoors, days, n.missing, n.invalid, n.out_of_range, n.clipped, n.low_sun);
+  if (n.gaps > 0)
+    out << fmt::format("Gaps: {} ({} minute(s) without a record between records), the first before {}\n", n.gaps,
+                       n.gap_minutes, n.first_gap);
   if (n.out_of_range > 0)
     err << fmt::format("uvdose expose: warning: {} record(s) outside the physical range of erythemal UV ({} to {} W/m2) "
                        "were not dosed, the first at {}; is --unit right (the file's unit is taken as {})?\n",

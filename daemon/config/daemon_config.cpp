@@ -14,6 +14,7 @@
 
 #include "common/toml_reader.hpp"
 #include "common/units.hpp"
+#include "engine/sky/derive.hpp"
 
 namespace uvdose::config {
 namespace {
@@ -34,7 +35,7 @@ void parse_loop(TomlReader r, LoopSettings& s) {
 
 void parse_sky(TomlReader r, SkySettings& s) {
   s.albedo = r.number("albedo", s.albedo, 0, 1);
-  s.mu_min = r.number("mu_min", s.mu_min, 0.001, 0.5);
+  s.mu_min = r.number("mu_min", s.mu_min, sky::kMuMinLowest, sky::kMuMinHighest);
   s.diffuse_fraction = r.optional_number("diffuse_fraction", 0, 1);
   r.finish();
 }

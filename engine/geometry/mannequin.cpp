@@ -665,8 +665,15 @@ Result<Posture> parse_posture(const std::string& name) {
   // The longer names of the list, as profiles tend to write them.
   if (name == "bending_forward") return Posture::bending;
   if (name == "standing_arms_raised") return Posture::arms_raised;
+  // Listed as docs/profiles.md names them, the short forms after.
   std::string known;
-  for (Posture p : all_postures()) known += (known.empty() ? "" : ", ") + std::string(to_string(p));
+  for (Posture p : all_postures()) {
+    const std::string shortname(to_string(p));
+    const std::string documented = p == Posture::bending       ? "bending_forward (or bending)"
+                                   : p == Posture::arms_raised ? "standing_arms_raised (or arms_raised)"
+                                                               : shortname;
+    known += (known.empty() ? "" : ", ") + documented;
+  }
   return make_error("posture '" + name + "': expected one of " + known);
 }
 

@@ -34,9 +34,15 @@ struct Measurements {
   std::optional<double> reflected{};      // down-facing sensor E_r
 };
 
+// The one accepted range of DeriveOptions::mu_min, for uvdosed's [sky] mu_min and `uvdose expose
+// --mu-min` alike. Below 0.001 the division amplifies without bound (at zenith 89.9999 deg a 0.009
+// W/m2 sensor difference became 5,157 W/m2 of beam with mu_min 0); above 0.5 the sun at 60 deg
+// would already count as low.
+inline constexpr double kMuMinLowest = 0.001, kMuMinHighest = 0.5;
+
 struct DeriveOptions {
   IrradianceUnit unit = IrradianceUnit::wm2;
-  double mu_min = 0.05;  // below this cos z, E_b is not derived by division (stiff case)
+  double mu_min = 0.05;  // below this cos z, E_b is not derived by division (stiff case); see kMuMin*
   // Erythemal ground albedo used when no down-facing sensor exists. Grass and soil reflect
   // 2-3 % of erythemal UV, dry sand 15-20 %, fresh snow 80-90 %.
   double albedo = 0.03;

@@ -9,6 +9,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <sstream>
 
 #include "daemon/cli/expose_job.hpp"
@@ -263,6 +264,95 @@ TEST_F(ExposeJob, ReadingsOutsideThePhysicalRangeAreNotDosedAndTheUnitIsQuestion
   EXPECT_EQ(j["total"]["flagged"]["out_of_range"], 0);
   EXPECT_EQ(j["total"]["exposed_minutes"], 2);
   EXPECT_TRUE(err2.str().empty()) << err2.str();
+}
+
+// Issue 13 item 9: options no flag parser checks for NaN, the file's sun checked with file and line,
+// a huge finite reading, gaps between records, and a byte-order mark.
+TEST_F(ExposeJob, OptionsOutsideTheirRangesAreRefusedIncludingNaN) {
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  auto refused = [&](ExposeOptions o, const std::string& want) {
+    std::ostringstream out, err;
+    EXPECT_NE(run_expose(o, {analytic_provider(), {}}, out, err), 0) << want;
+    EXPECT_NE(err.str().find(want), std::string::npos) << err.str();
+  };
+  // --mu-min takes uvdosed's one range, 0.001 to 0.5.
+  for (double mu : {0.0, 0.0009, 0.51, nan}) {
+    auto o = options("mu");
+    o.mu_min = mu;
+    refused(o, "--mu-min: ");
+  }
+  for (double mu : {sky::kMuMinLowest, sky::kMuMinHighest}) {
+    auto o = options("mu_ok");
+    o.mu_min = mu;
+    std::ostringstream out, err;
+    EXPECT_EQ(run_expose(o, {analytic_provider(), {}}, out, err), 0) << err.str();
+  }
+  auto albedo = options("albedo");
+  albedo.albedo = nan;
+  refused(albedo, "--albedo: nan");
+  auto fraction = options("fraction");
+  fraction.diffuse_fraction = nan;
+  refused(fraction, "--diffuse-fraction: nan");
+  auto step = options("step");
+  step.direct_table_step_deg = nan;
+  refused(step, "--direct-table-step: nan");
+}
+
+TEST_F(ExposeJob, FileSunOutsideItsRangeNamesFileLineAndColumn) {
+  auto o = options("sun");
+  o.use_file_sun = true;
+  o.station_path.clear();
+  const std::string head = "time,zenith,azimuth,global,diffuse\n";
+  const std::string good = "2024-06-21T10:00:00Z,40,150,0.2,0.08\n";
+  for (const std::string zenith : {"-1e-9", "180.5", "360", "1e300", "nan"}) {
+    write(dir_ / "sun.csv", head + good + "2024-06-21T10:01:00Z," + zenith + ",150,0.2,0.08\n");
+    o.irradiance_path = (dir_ / "sun.csv").string();
+    std::ostringstream out, err;
+    EXPECT_NE(run_expose(o, {analytic_provider(), {}}, out, err), 0) << zenith;
+    EXPECT_NE(err.str().find("sun.csv:3: column 'zenith': "), std::string::npos) << zenith << ": " << err.str();
+  }
+  write(dir_ / "sun.csv", head + good + "2024-06-21T10:01:00Z,40,400,0.2,0.08\n");
+  std::ostringstream out, err;
+  EXPECT_NE(run_expose(o, {analytic_provider(), {}}, out, err), 0);
+  EXPECT_NE(err.str().find("sun.csv:3: column 'azimuth': 400"), std::string::npos) << err.str();
+  // The edges are fine: overhead and the nadir (a night minute).
+  write(dir_ / "sun.csv", head + "2024-06-21T10:00:00Z,0,0,0.2,0.08\n2024-06-21T10:01:00Z,180,360,0,0\n");
+  std::ostringstream out2, err2;
+  EXPECT_EQ(run_expose(o, {analytic_provider(), {}}, out2, err2), 0) << err2.str();
+}
+
+TEST_F(ExposeJob, HugeFiniteReadingsLeaveEveryZoneFiniteAndCounted) {
+  const std::string head = "time,global,diffuse,direct_normal,reflected\n";
+  write(dir_ / "huge.csv", head + "2024-06-21T10:00:00Z,1e307,0.05,,\n2024-06-21T10:01:00Z,0.2,1e307,,\n" +
+                               "2024-06-21T10:02:00Z,0.2,0.08,1e307,\n2024-06-21T10:03:00Z,0.2,0.08,,1e307\n" +
+                               "2024-06-21T10:04:00Z,-1e307,0.05,,\n2024-06-21T10:05:00Z,0.2,0.08,,\n");
+  auto o = options("huge");
+  o.irradiance_path = (dir_ / "huge.csv").string();
+  std::ostringstream out, err;
+  ASSERT_EQ(run_expose(o, {analytic_provider(), {}}, out, err), 0) << err.str();
+  const auto j = read_json(dir_ / "huge" / "daily_zone_doses.json");
+  EXPECT_EQ(j["total"]["flagged"]["out_of_range"], 5);
+  EXPECT_EQ(j["total"]["exposed_minutes"], 1);
+  for (const auto& z : j["total"]["zones"]) {
+    ASSERT_TRUE(z["total_jm2"].is_number()) << z;  // NaN would be written as null
+    EXPECT_TRUE(std::isfinite(z["total_jm2"].get<double>())) << z;
+    EXPECT_GE(z["total_jm2"].get<double>(), 0.0) << z;
+  }
+}
+
+TEST_F(ExposeJob, GapsAreCountedAndAByteOrderMarkIsAccepted) {
+  write(dir_ / "gaps.csv", "\xEF\xBB\xBFtime,global,diffuse\n2024-06-21T10:00:00Z,0.2,0.08\n2024-06-21T10:01:00Z,0.2,0.08\n"
+                           "2024-06-21T10:05:00Z,0.2,0.08\n2024-06-21T10:06:00Z,0.2,0.08\n2024-06-21T11:06:00Z,0.2,0.08\n");
+  auto o = options("gaps");
+  o.irradiance_path = (dir_ / "gaps.csv").string();
+  std::ostringstream out, err;
+  ASSERT_EQ(run_expose(o, {analytic_provider(), {}}, out, err), 0) << err.str();
+  const auto j = read_json(dir_ / "gaps" / "daily_zone_doses.json");
+  EXPECT_EQ(j["total"]["records"], 5);
+  EXPECT_EQ(j["total"]["gaps"]["count"], 2);
+  EXPECT_EQ(j["total"]["gaps"]["missing_minutes"], 3 + 59);
+  EXPECT_NE(out.str().find("Gaps: 2 (62 minute(s)"), std::string::npos) << out.str();
+  EXPECT_NE(out.str().find("gaps.csv:4"), std::string::npos) << out.str();
 }
 
 }  // namespace

@@ -69,4 +69,44 @@ expect_error '2003-10-17T19:30:30Z,45,7,100,900\n' "temperature_c"
 
 if "$bin" sun --time garbage --lat 1 --lon 1 2>/dev/null; then fail "accepted --time garbage"; fi
 if "$bin" sun --time 2003-10-17T19:30:30Z --lat 95 --lon 1 2>/dev/null; then fail "accepted --lat 95"; fi
+# Issue 13 items 6-8: every range check rejects NaN, infinities and values outside the bounds that
+# docs/validation.md lists, and names the option; --lat/--lon are required without --config.
+expect_reject() {  # expected fragment, then the arguments after `sun`
+  local want=$1 err
+  shift
+  if err=$("$bin" sun "$@" 2>&1 >/dev/null); then fail "accepted: sun $*"; fi
+  echo "$err" | grep -q -- "$want" || fail "message for 'sun $*' lacks '$want': $err"
+}
+t=(--time 2024-01-15T12:00:00Z)
+here=(--lat 46.81 --lon 6.94)
+expect_reject "--lat is required" "${t[@]}"
+expect_reject "--lon is required" "${t[@]}" --lat 46.81
+expect_reject "--lat is required" --lon 6.94
+for bad in nan -nan inf; do
+  expect_reject "--lat: " "${t[@]}" --lat "$bad" --lon 6.94
+  expect_reject "--lon: " "${t[@]}" --lat 46.81 --lon "$bad"
+  expect_reject "--pressure: " "${t[@]}" "${here[@]}" --pressure "$bad"
+  expect_reject "--temperature: " "${t[@]}" "${here[@]}" --temperature "$bad"
+  expect_reject "--elevation: " "${t[@]}" "${here[@]}" --elevation "$bad"
+  expect_reject "--delta-t: " "${t[@]}" "${here[@]}" --delta-t "$bad"
+  expect_reject "--delta-ut1: " "${t[@]}" "${here[@]}" --delta-ut1 "$bad"
+  expect_reject "--slope: " "${t[@]}" "${here[@]}" --slope "$bad"
+  expect_reject "--azimuth-rotation: " "${t[@]}" "${here[@]}" --azimuth-rotation "$bad"
+  expect_reject "--refraction: " "${t[@]}" "${here[@]}" --refraction "$bad"
+done
+expect_reject "--refraction: -50" "${t[@]}" "${here[@]}" --refraction -50
+expect_reject "--refraction: 1e+06" "${t[@]}" "${here[@]}" --refraction 1e6
+expect_reject "--delta-t: 1e+12" "${t[@]}" "${here[@]}" --delta-t 1e12
+expect_reject "--delta-ut1: 1e+09" "${t[@]}" "${here[@]}" --delta-ut1 1e9
+expect_reject "--slope: 400" "${t[@]}" "${here[@]}" --slope 400
+expect_reject "UTC offset 25" --time 2024-01-15T12:00:00+25:00 "${here[@]}"
+expect_reject "year 7000" --time 7000-01-15T12:00:00Z "${here[@]}"
+# Inside the bounds still works: the edges and the station file without --lat/--lon.
+"$bin" sun "${t[@]}" "${here[@]}" --refraction 0 --delta-ut1 0.9 --delta-t -8000 --slope 360 >/dev/null ||
+  fail "rejected values on the bounds"
+"$bin" sun --time 6000-06-01T12:00:00Z "${here[@]}" >/dev/null || fail "rejected year 6000"
+# Batch rows: the same bounds, named as fields with the line.
+expect_error '2024-01-15T12:00:00Z,46.8,6.9,500,950,10,1e12\n' "line 1: field 'delta_t_s'"
+expect_error '2024-01-15T12:00:00Z,nan,6.9\n' "line 1: field 'lat'"
+expect_error '7000-01-15T12:00:00Z,46.8,6.9\n' "line 1: field 'time': year 7000"
 echo "uvdose sun: all process checks passed"
