@@ -13,6 +13,7 @@
 
 #include "engine/geometry/mannequin.hpp"
 #include "engine/visibility/embree_scene.hpp"
+#include "engine/visibility/ray_origins.hpp"
 #include "engine/visibility/view_factor_cache.hpp"
 #include "engine/visibility/view_factors.hpp"
 
@@ -64,20 +65,20 @@ int main(int argc, char** argv) {
   auto device = visibility::EmbreeDevice::create(threads).value();
   std::vector<const geometry::Mesh*> meshes{&mesh};
   auto scene = visibility::RayScene::build(device, meshes).value();
-  const double offset = visibility::ray_offset_m(mesh);
+  const auto origins = visibility::ray_origins(mesh);
   std::printf("Standing mannequin: %zu vertices, %zu triangles; %d threads\n\n", mesh.vertex_count(), mesh.triangles.size(),
               threads);
 
   // Reference: 65,536 directions per vertex, cached on disk (it takes minutes).
   const int kReference = 65536;
-  const auto key = visibility::view_factor_key(mesh, {}, kReference, offset);
+  const auto key = visibility::view_factor_key(mesh, {}, kReference);
   visibility::ViewFactors ref;
   if (auto cached = visibility::load_cached_view_factors(cache_dir, key, mesh.vertex_count())) {
     ref = std::move(*cached);
     std::printf("reference: %d directions (from cache)\n\n", kReference);
   } else {
     const auto t0 = Clock::now();
-    ref = visibility::compute_view_factors(scene->get(), mesh, kReference, offset, threads);
+    ref = visibility::compute_view_factors(scene->get(), mesh, kReference, origins, threads);
     std::printf("reference: %d directions in %.1f s\n\n", kReference, seconds_since(t0));
     (void)visibility::store_cached_view_factors(cache_dir, key, ref);
   }
@@ -87,11 +88,11 @@ int main(int argc, char** argv) {
   for (int n = 16; n <= 4096; n *= 2) {
     visibility::ViewFactors qmc, grid;
     const int repeats = n <= 512 ? 3 : 1;
-    const double tq = best_time(repeats, [&] { qmc = visibility::compute_view_factors(scene->get(), mesh, n, offset, threads); });
+    const double tq = best_time(repeats, [&] { qmc = visibility::compute_view_factors(scene->get(), mesh, n, origins, threads); });
     const Errors eq = errors(qmc, ref);
     std::printf("| %d | Sobol+Owen, cosine | %d | %.3f | %.4f | %.4f | %.4f | %.4f |\n", n, n, tq, eq.rms_sky, eq.max_sky,
                 eq.rms_gnd, eq.max_gnd);
-    const double tg = best_time(repeats, [&] { grid = visibility::compute_view_factors_grid(scene->get(), mesh, n, offset, threads); });
+    const double tg = best_time(repeats, [&] { grid = visibility::compute_view_factors_grid(scene->get(), mesh, n, origins, threads); });
     const Errors eg = errors(grid, ref);
     std::printf("| %d | paper grid (barycentres) | ~%d | %.3f | %.4f | %.4f | %.4f | %.4f |\n", n, n, tg, eg.rms_sky, eg.max_sky,
                 eg.rms_gnd, eg.max_gnd);
@@ -103,13 +104,13 @@ int main(int argc, char** argv) {
   const Vec3 s{std::sin(z) * std::sin(a), std::sin(z) * std::cos(a), std::cos(z)};
   std::vector<float> vis;
   std::size_t rays = 0;
-  const double td = best_time(50, [&] { rays = visibility::direct_visibility(scene->get(), mesh, s, offset, 1, nullptr, true, vis); });
+  const double td = best_time(50, [&] { rays = visibility::direct_visibility(scene->get(), mesh, s, origins, 1, nullptr, true, vis); });
   // The same rays through a plain rtcOccluded1 loop.
   std::vector<RTCRay> plain;
   for (std::size_t i = 0; i < mesh.vertex_count(); ++i) {
     const Vec3 nrm(mesh.normals[i]);
     if (dot(nrm, s) <= 0) continue;
-    const Vec3 o = Vec3(mesh.positions_m[i]) + nrm * offset;
+    const Vec3 o(origins[i]);
     RTCRay r{};
     r.org_x = float(o.x), r.org_y = float(o.y), r.org_z = float(o.z);
     r.dir_x = float(s.x), r.dir_y = float(s.y), r.dir_z = float(s.z);

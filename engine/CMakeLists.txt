@@ -26,9 +26,11 @@ find_package(PNG REQUIRED)
 add_library(uvdose_geometry
   geometry/mesh_ops.cpp
   geometry/mesh_io.cpp
+  geometry/mesh_file_shift.cpp
   geometry/mannequin.cpp
   geometry/skinning.cpp
   visibility/embree_scene.cpp
+  visibility/ray_origins.cpp
   visibility/view_factors.cpp
   visibility/occluders.cpp
   visibility/view_factor_cache.cpp

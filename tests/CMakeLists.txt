@@ -55,9 +55,12 @@ add_executable(geometry_tests
   engine/visibility/visibility_test.cpp
   engine/visibility/view_factor_cache_test.cpp
   engine/visibility/occluders_test.cpp
+  engine/visibility/groove_oracle_test.cpp
   engine/geometry/mesh_io_test.cpp
+  engine/geometry/mesh_ops_test.cpp
   engine/geometry/mannequin_test.cpp
   engine/exposure/posed_body_test.cpp
+  engine/exposure/finite_results_property_test.cpp
 )
 target_include_directories(geometry_tests PRIVATE ${PROJECT_SOURCE_DIR})
 target_link_libraries(geometry_tests PRIVATE uvdose_engine GTest::gtest_main)

@@ -6,6 +6,7 @@
 #include "engine/exposure/posed_body.hpp"
 #include "engine/geometry/mannequin.hpp"
 #include "engine/geometry/mesh_io.hpp"
+#include "engine/geometry/mesh_ops.hpp"
 
 namespace uvdose::cli {
 namespace {
@@ -14,7 +15,7 @@ struct ViewFactorCliOptions {
   std::string mesh_path, posture, units = "m", up = "z", zones_csv, resolution = "standard", cache_dir;
   std::vector<std::string> keep_groups;
   int directions = 256, threads = 0;
-  bool csv = false, on_ground = false;
+  bool csv = false, on_ground = false, flip_normals = false;
 };
 
 int run_viewfactors(const ViewFactorCliOptions& o) {
@@ -33,6 +34,7 @@ int run_viewfactors(const ViewFactorCliOptions& o) {
     lo.zone_csv_path = o.zones_csv;
     lo.keep_groups = o.keep_groups;
     lo.place_on_ground = o.on_ground;
+    lo.flip_normals = o.flip_normals;
     auto m = geometry::load_mesh(o.mesh_path, lo);
     if (!m) return fail(m.message());
     mesh = std::move(*m);
@@ -61,9 +63,9 @@ int run_viewfactors(const ViewFactorCliOptions& o) {
   std::string out = "x,y,z,nx,ny,nz,zone,f_sky,f_gnd\n";
   char line[256];
   for (std::size_t i = 0; i < m.vertex_count(); ++i) {
-    const auto& p = m.positions_m[i];
+    const geometry::Vec3 p = geometry::world_position(m, i);  // world coordinates, also for a recentred mesh
     const auto& n = m.normals[i];
-    std::snprintf(line, sizeof line, "%.6f,%.6f,%.6f,%.5f,%.5f,%.5f,", p[0], p[1], p[2], n[0], n[1], n[2]);
+    std::snprintf(line, sizeof line, "%.6f,%.6f,%.6f,%.5f,%.5f,%.5f,", p.x, p.y, p.z, n[0], n[1], n[2]);
     out += line;
     out += m.zone_names[m.vertex_zone[i]];
     std::snprintf(line, sizeof line, ",%.6f,%.6f\n", sky[i], gnd[i]);
@@ -83,7 +85,9 @@ void register_viewfactors(CLI::App& app, Runner& run) {
   sub->add_option("--up", opt->up, "mesh up axis: z, or y (Y up, facing +Z)")->capture_default_str();
   sub->add_option("--zones", opt->zones_csv, "sidecar vertex_index,zone CSV (PLY)");
   sub->add_option("--keep-group", opt->keep_groups, "keep only these OBJ groups or materials (repeatable)");
-  sub->add_flag("--on-ground", opt->on_ground, "translate the mesh so that its lowest point is at z = 0");
+  sub->add_flag("--on-ground", opt->on_ground, "translate the mesh so that its lowest point is at z = 0 (needed when it reaches below)");
+  sub->add_flag("--flip-normals", opt->flip_normals,
+                "reverse the file's winding instead of orienting closed parts outwards by signed volume");
   sub->add_option("--posture", opt->posture, "use the built-in mannequin in this posture");
   sub->add_option("--resolution", opt->resolution, "mannequin resolution")->capture_default_str();
   sub->add_option("--directions", opt->directions, "cosine-weighted directions per vertex")->capture_default_str();

@@ -2,6 +2,7 @@
 // exist), cached view factors, and the per-minute irradiance with the DESIGN.md section 4 shortcuts.
 #include "engine/exposure/posed_body.hpp"
 
+#include <fmt/format.h>
 #include <spdlog/spdlog.h>
 
 #include <cmath>
@@ -12,6 +13,7 @@
 #include "engine/geometry/mesh_ops.hpp"
 #include "engine/visibility/embree_scene.hpp"
 #include "engine/visibility/occluders.hpp"
+#include "engine/visibility/ray_origins.hpp"
 #include "engine/visibility/view_factor_cache.hpp"
 #include "engine/visibility/view_factors.hpp"
 
@@ -34,7 +36,7 @@ class EmbreePosedBody final : public PosedBody {
   std::vector<Mesh> body_occluders, world_occluders;
   VisibilityOptions options;
   std::shared_ptr<visibility::EmbreeDevice> device;
-  double offset_m = 0;
+  std::vector<geometry::Vec3f> origins;  // one ray origin per body vertex (visibility::ray_origins)
   std::shared_ptr<BearingState> base;  // bearing 0
 
   // World occluders only: states by bearing, most recently used kept. Bounded, because a mode like
@@ -76,14 +78,14 @@ class EmbreePosedBody final : public PosedBody {
     std::vector<const Mesh*> occ;
     for (const Mesh& m : body_occluders) occ.push_back(&m);
     for (const Mesh& m : st.world_occluders_in_body_frame) occ.push_back(&m);
-    const auto key = visibility::view_factor_key(body, occ, options.directions, offset_m);
+    const auto key = visibility::view_factor_key(body, occ, options.directions);
     if (!options.cache_dir.empty()) {
       if (auto cached = visibility::load_cached_view_factors(options.cache_dir, key, body.vertex_count())) {
         st.vf = std::move(*cached);
         return;
       }
     }
-    st.vf = visibility::compute_view_factors(st.scene->get(), body, options.directions, offset_m, options.threads);
+    st.vf = visibility::compute_view_factors(st.scene->get(), body, options.directions, origins, options.threads);
     if (!options.cache_dir.empty())
       if (auto s = visibility::store_cached_view_factors(options.cache_dir, key, *st.vf); !s)
         spdlog::warn("{}", s.message());
@@ -135,7 +137,7 @@ class EmbreePosedBody final : public PosedBody {
       const Vec3 s_world{std::sin(z) * std::sin(a), std::sin(z) * std::cos(a), std::cos(z)};
       const Vec3 s = transpose(geometry::body_to_world(bearing_deg)) * s_world;
       thread_local std::vector<float> visible;  // reused across calls: no allocation per bearing
-      visibility::direct_visibility(st->scene->get(), body, s, offset_m, options.threads, mask, !all, visible);
+      visibility::direct_visibility(st->scene->get(), body, s, origins, options.threads, mask, !all, visible);
       for (std::size_t i = 0; i < n; ++i)
         if (active(i)) out.direct_wm2[i] = c.direct_normal_wm2 * std::max(0.0, dot(Vec3(body.normals[i]), s)) * visible[i];
     }
@@ -149,6 +151,17 @@ class EmbreePosedBody final : public PosedBody {
     }
   }
 };
+
+// The lowest world z of the body: below -kGroundToleranceM it is under the ground.
+Status check_above_ground(const Mesh& m) {
+  double lowest = 1e300;
+  for (const auto& p : m.positions_m) lowest = std::min(lowest, m.frame_origin_m[2] + double(p[2]));
+  if (lowest >= -kGroundToleranceM) return Ok{};
+  return make_error(fmt::format(
+      "PosedBody: the body reaches {:.4g} m below the ground plane z = 0, where every vertex would see only ground; "
+      "stand it on the ground (uvdose viewfactors --on-ground, or MeshLoadOptions::place_on_ground)",
+      -lowest));
+}
 
 Status check_body(const Mesh& m) {
   const std::size_t n = m.vertex_count();
@@ -168,6 +181,8 @@ Status check_body(const Mesh& m) {
 Result<std::shared_ptr<const PosedBody>> PosedBody::build(geometry::Mesh body, std::vector<Occluder> occluders,
                                                           const VisibilityOptions& options) {
   if (auto s = check_body(body); !s) return s.error();
+  if (!options.allow_below_ground)
+    if (auto s = check_above_ground(body); !s) return s.error();
   if (options.directions < 1 || options.directions > (1 << 20))
     return make_error("visibility: directions " + std::to_string(options.directions) + " is outside [1, 1048576]");
   if (options.threads < 0) return make_error("visibility: threads must be >= 0");
@@ -181,10 +196,12 @@ Result<std::shared_ptr<const PosedBody>> PosedBody::build(geometry::Mesh body, s
   const visibility::HeadFrame head = visibility::find_head(body);
   for (std::size_t k = 0; k < occluders.size(); ++k) {
     auto m = visibility::occluder_mesh(occluders[k], head);
+    // A hat is fitted in the body's local frame (find_head reads local positions): give it that frame.
+    if (m && !visibility::is_world_fixed(occluders[k].kind)) m->frame_origin_m = body.frame_origin_m;
     if (!m) return make_error("occluder " + std::to_string(k) + " (" + std::string(visibility::to_string(occluders[k].kind)) + "): " + m.message());
     (visibility::is_world_fixed(occluders[k].kind) ? pb->world_occluders : pb->body_occluders).push_back(std::move(*m));
   }
-  pb->offset_m = visibility::ray_offset_m(body);
+  pb->origins = visibility::ray_origins(body);
   pb->body = std::move(body);
   auto st = pb->make_state(0.0);
   if (!st) return st.error();

@@ -37,7 +37,14 @@ struct VisibilityOptions {
   // false: skip no work (direct rays for every vertex, day or night; every product computed). Tests and
   // benchmarks compare both settings: the results must be identical.
   bool shortcuts = true;
+  // A body may not reach below the ground plane z = 0 (by more than kGroundToleranceM): its lower
+  // part would silently see only ground (a mesh centred on its own origin, as MakeHuman exports).
+  // true: a scene that declares its ground elsewhere (a pit, terrain) may cross it.
+  bool allow_below_ground = false;
 };
+
+// How far a body may dip under z = 0 and still count as standing on it (float rounding, a sole).
+inline constexpr double kGroundToleranceM = 1e-3;
 
 using dose::VertexIrradiance;
 using visibility::Occluder;

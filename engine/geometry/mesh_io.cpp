@@ -1,8 +1,11 @@
 // Mesh file input through assimp and PLY output written by hand (see mesh_io.hpp).
 #include "engine/geometry/mesh_io.hpp"
 
+#include <assimp/DefaultIOSystem.h>
+#include <assimp/MemoryIOWrapper.h>
 #include <assimp/postprocess.h>
 #include <assimp/scene.h>
+#include <spdlog/spdlog.h>
 
 #include <assimp/Importer.hpp>
 #include <algorithm>
@@ -11,13 +14,31 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <iomanip>
 #include <map>
 #include <sstream>
 
+#include "engine/geometry/mesh_file_shift.hpp"
 #include "engine/geometry/mesh_ops.hpp"
 
 namespace uvdose::geometry {
 namespace {
+
+// Serves the mesh file itself from memory (its coordinates shifted in double) and every other file
+// (an OBJ's material library) from disk, so that relative paths resolve as they would on disk.
+class ShiftedFileSystem : public Assimp::DefaultIOSystem {
+ public:
+  ShiftedFileSystem(std::string path, const std::string& bytes) : path_(std::move(path)), bytes_(bytes) {}
+  Assimp::IOStream* Open(const char* file, const char* mode) override {
+    if (path_ == file)
+      return new Assimp::MemoryIOStream(reinterpret_cast<const std::uint8_t*>(bytes_.data()), bytes_.size(), false);
+    return DefaultIOSystem::Open(file, mode);
+  }
+
+ private:
+  std::string path_;
+  const std::string& bytes_;  // owned by the caller, which outlives the import
+};
 
 std::string lower(std::string s) {
   std::transform(s.begin(), s.end(), s.begin(), [](unsigned char c) { return char(std::tolower(c)); });
@@ -151,7 +172,10 @@ Result<Mesh> load_mesh(const std::string& path, const MeshLoadOptions& options) 
   if (!std::filesystem::exists(path)) return make_error(path + ": no such file");
   if (!options.zone_csv_path.empty() && ext != ".ply")
     return make_error(path + ": a zone CSV needs a PLY file (OBJ zones come from groups or materials)");
+  auto shifted = shift_mesh_file(path);
+  if (!shifted) return shifted.error();
   Assimp::Importer importer;
+  importer.SetIOHandler(new ShiftedFileSystem(path, shifted->bytes));  // the importer owns it
   // No JoinIdenticalVertices: it would reorder PLY vertices (the zone CSV's indices); finish_mesh merges.
   const aiScene* scene = importer.ReadFile(path, aiProcess_Triangulate);
   if (!scene || !scene->mRootNode) return make_error(path + ": " + importer.GetErrorString());
@@ -167,17 +191,43 @@ Result<Mesh> load_mesh(const std::string& path, const MeshLoadOptions& options) 
   if (!options.zone_csv_path.empty())
     if (auto s = apply_zone_csv(raw, options.zone_csv_path); !s) return s.error();
 
+  // Back to world coordinates in double (centre + what assimp read), into metres and Z up.
   const double scale = metres_per(options.unit);
-  for (auto& p : raw.positions_m) {
-    const Vec3f f = p;
-    if (options.up == UpAxis::y) p = {float(-f[0] * scale), float(f[2] * scale), float(f[1] * scale)};
-    else p = {float(f[0] * scale), float(f[1] * scale), float(f[2] * scale)};
+  const auto& c = shifted->centre;
+  std::vector<Vec3> world_m;
+  world_m.reserve(raw.positions_m.size());
+  double far_m = 0;
+  for (const auto& f : raw.positions_m) {
+    const Vec3 p{(c[0] + f[0]) * scale, (c[1] + f[1]) * scale, (c[2] + f[2]) * scale};
+    world_m.push_back(options.up == UpAxis::y ? Vec3{-p.x, p.z, p.y} : p);
+    far_m = std::max({far_m, std::abs(p.x), std::abs(p.y), std::abs(p.z)});
   }
+  if (!shifted->exact_in_float && !world_m.empty()) {
+    // A variant read straight into float: refuse when that rounding exceeds 1e-4 of the mesh's size.
+    Bounds b;
+    for (const Vec3& p : world_m) b.add(p);
+    if (far_m * 0x1p-24 > 1e-4 * b.diagonal())
+      return make_error(path + ": coordinates up to " + std::to_string(far_m) + " m read in float lose more than 1e-4 of the mesh's " +
+                        std::to_string(b.diagonal()) + " m size; save it as ASCII or double-precision PLY, or as OBJ");
+  }
+  if (auto s = set_world_positions(raw, world_m, path); !s) return s.error();
   auto mesh = finish_mesh(std::move(raw), path);
   if (!mesh) return mesh;
+  if (options.flip_normals) {
+    flip_winding(*mesh);
+  } else {
+    const OrientReport o = orient_outward(*mesh);
+    if (o.flipped_components > 0)
+      spdlog::info("{}: {} of {} closed part(s) were wound inwards (negative signed volume): turned outwards", path,
+                   o.flipped_components, o.closed_components);
+    if (o.inconsistent_edges > 0)
+      spdlog::warn("{}: {} edge(s) where neighbouring triangles are wound oppositely, so their normals disagree; "
+                   "open parts cannot be oriented by volume: check the file, or give --flip-normals if all of it faces in",
+                   path, o.inconsistent_edges);
+  }
   if (options.place_on_ground) {
     const Bounds b = bounds_of(*mesh);
-    transform(*mesh, Mat3::identity(), {0, 0, -b.lo.z});
+    transform(*mesh, Mat3::identity(), {0, 0, -(b.lo.z + mesh->frame_origin_m[2])});
   }
   return mesh;
 }
@@ -196,7 +246,9 @@ Status write_ply_to(const Mesh& mesh, std::ostream& out, const std::string& name
   out << "comment uvdose mesh: metres, Z up, facing +y\n";
   for (std::size_t z = 0; z < mesh.zone_names.size(); ++z) out << "comment zone " << z << ' ' << mesh.zone_names[z] << '\n';
   out << "element vertex " << n << "\n";
-  out << "property float x\nproperty float y\nproperty float z\n";
+  const bool world_double = mesh.frame_origin_m != std::array<double, 3>{0, 0, 0};
+  if (world_double) out << "property double x\nproperty double y\nproperty double z\n";
+  else out << "property float x\nproperty float y\nproperty float z\n";
   out << "property float nx\nproperty float ny\nproperty float nz\n";
   if (!options.vertex_rgb.empty()) out << "property uchar red\nproperty uchar green\nproperty uchar blue\n";
   if (!options.vertex_quality.empty()) out << "property float quality\n";
@@ -205,18 +257,24 @@ Status write_ply_to(const Mesh& mesh, std::ostream& out, const std::string& name
   auto put = [&out](const auto& v) { out.write(reinterpret_cast<const char*>(&v), sizeof v); };
   static_assert(std::endian::native == std::endian::little, "PLY writer assumes a little-endian host");
   for (std::size_t i = 0; i < n; ++i) {
+    const Vec3 w = world_position(mesh, i);
     const auto& p = mesh.positions_m[i];
     const auto& nn = mesh.normals[i];
     const std::uint16_t zone = i < mesh.vertex_zone.size() ? mesh.vertex_zone[i] : 0;
     if (options.binary) {
-      for (float c : p) put(c);
+      if (world_double)
+        for (double c : {w.x, w.y, w.z}) put(c);
+      else
+        for (float c : p) put(c);
       for (float c : nn) put(c);
       if (!options.vertex_rgb.empty())
         for (auto c : options.vertex_rgb[i]) put(c);
       if (!options.vertex_quality.empty()) put(float(options.vertex_quality[i]));
       put(zone);
     } else {
-      out << p[0] << ' ' << p[1] << ' ' << p[2] << ' ' << nn[0] << ' ' << nn[1] << ' ' << nn[2];
+      if (world_double) out << std::setprecision(17) << w.x << ' ' << w.y << ' ' << w.z << std::setprecision(9);
+      else out << p[0] << ' ' << p[1] << ' ' << p[2];
+      out << ' ' << nn[0] << ' ' << nn[1] << ' ' << nn[2];
       if (!options.vertex_rgb.empty())
         for (auto c : options.vertex_rgb[i]) out << ' ' << int(c);
       if (!options.vertex_quality.empty()) out << ' ' << float(options.vertex_quality[i]);

@@ -3,6 +3,7 @@
 
 #include <spdlog/spdlog.h>
 
+#include <array>
 #include <cstring>
 #include <string>
 
@@ -67,17 +68,28 @@ Result<std::unique_ptr<RayScene>> RayScene::build(std::shared_ptr<EmbreeDevice> 
     return Ok{};
   };
   unsigned attached = 0;
+  const std::array<double, 3> frame = meshes.empty() ? std::array<double, 3>{0, 0, 0} : meshes[0]->frame_origin_m;
   for (const geometry::Mesh* m : meshes) {
     if (m->triangles.empty()) return make_error("embree: a scene mesh has no triangles");
     static_assert(sizeof(geometry::Vec3f) == 3 * sizeof(float));
-    if (auto s = attach(m->positions_m.data()->data(), m->vertex_count(), m->triangles.data()->data(), m->triangles.size());
-        !s)
-      return s.error();
+    const float* xyz = m->positions_m.data()->data();
+    std::vector<geometry::Vec3f> in_frame;  // a mesh in another frame, re-expressed in double first
+    if (m->frame_origin_m != frame) {
+      in_frame.reserve(m->vertex_count());
+      for (const auto& p : m->positions_m) {
+        geometry::Vec3f q;
+        for (std::size_t c = 0; c < 3; ++c) q[c] = float(m->frame_origin_m[c] - frame[c] + double(p[c]));
+        in_frame.push_back(q);
+      }
+      xyz = in_frame.data()->data();
+    }
+    if (auto s = attach(xyz, m->vertex_count(), m->triangles.data()->data(), m->triangles.size()); !s) return s.error();
     ++attached;
   }
   if (options.ground_quad) {
     const float h = float(options.ground_half_size_m);
-    const float xyz[12] = {-h, -h, 0, h, -h, 0, h, h, 0, -h, h, 0};
+    const float g = float(-frame[2]);  // z = 0 of the world in the scene's frame
+    const float xyz[12] = {-h, -h, g, h, -h, g, h, h, g, -h, h, g};
     const std::uint32_t tri[6] = {0, 1, 2, 0, 2, 3};
     rs->ground_id_ = attached;
     if (auto s = attach(xyz, 4, tri, 2); !s) return s.error();

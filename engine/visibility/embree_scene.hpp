@@ -38,6 +38,7 @@ struct SceneOptions {
 };
 
 // An immutable, committed scene. Geometry ids: 0 the first mesh, then the others in order, then the ground.
+// The scene lies in the first mesh's frame (Mesh::frame_origin_m); other meshes are re-expressed in it.
 class RayScene {
  public:
   static Result<std::unique_ptr<RayScene>> build(std::shared_ptr<EmbreeDevice> device,

@@ -11,6 +11,7 @@
 #include <thread>
 #include <unistd.h>
 
+#include "engine/visibility/ray_origins.hpp"
 #include "engine/visibility/sampling.hpp"
 
 namespace uvdose::visibility {
@@ -34,6 +35,7 @@ struct Hasher {
   void mesh(const geometry::Mesh& m) {
     value(std::uint64_t(m.vertex_count()));
     bytes(m.positions_m.data(), m.positions_m.size() * sizeof(geometry::Vec3f));
+    value(m.frame_origin_m);
     bytes(m.normals.data(), m.normals.size() * sizeof(geometry::Vec3f));
     value(std::uint64_t(m.triangles.size()));
     bytes(m.triangles.data(), m.triangles.size() * sizeof(m.triangles[0]));
@@ -53,11 +55,11 @@ std::string CacheKey::hex() const {
 }
 
 CacheKey view_factor_key(const geometry::Mesh& body, std::span<const geometry::Mesh* const> occluders,
-                         int directions, double offset_m) {
+                         int directions) {
   Hasher h;
   h.value(kSamplerVersion);
+  h.value(kRayOriginVersion);
   h.value(directions);
-  h.value(offset_m);
   h.mesh(body);
   h.value(std::uint64_t(occluders.size()));
   for (const auto* m : occluders) h.mesh(*m);

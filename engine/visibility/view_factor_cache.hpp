@@ -1,6 +1,6 @@
 // On-disk cache of view factors, keyed by a content hash of everything they depend on: the body
 // mesh (positions, normals, triangles), the occluder meshes in the body frame, the direction count,
-// the ray offset and the sampler version. A changed input gives a new key, hence a miss.
+// the ray-origin method's and the sampler's versions. A changed input gives a new key, hence a miss.
 #pragma once
 
 #include <cstdint>
@@ -21,7 +21,7 @@ struct CacheKey {
 };
 
 CacheKey view_factor_key(const geometry::Mesh& body, std::span<const geometry::Mesh* const> occluders,
-                         int directions, double offset_m);
+                         int directions);
 
 // The cached factors for `key` if a complete entry for `vertex_count` vertices exists.
 std::optional<ViewFactors> load_cached_view_factors(const std::string& dir, const CacheKey& key,

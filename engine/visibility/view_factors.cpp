@@ -6,6 +6,7 @@
 #include <cmath>
 #include <limits>
 #include <numbers>
+#include <stdexcept>
 
 #include "common/parallel.hpp"
 #include "engine/visibility/sampling.hpp"
@@ -34,11 +35,26 @@ void set_ray(RTCRay& r, const Vec3& o, const Vec3& d, float tfar) {
   r.flags = 0;
 }
 
-// Distance to the ground plane along d from o (o.z > 0), infinite for rays that do not descend.
-float ground_distance(const Vec3& o, const Vec3& d) { return d.z < 0 ? float(o.z / -d.z) : kInf; }
+// Where a vertex's rays start, in the mesh frame, and how high above the world's ground it is.
+struct Origin {
+  Vec3 at;                 // the offset origin (exact float values)
+  double vertex_height_m;  // world z of the vertex itself: < 0 is under the ground
+  double height_m;         // world z of the origin, clamped at 0 (an on-ground vertex's origin may dip a few ULPs)
+};
 
-Vec3 origin_of(const geometry::Mesh& mesh, std::size_t v, double offset_m) {
-  return Vec3(mesh.positions_m[v]) + Vec3(mesh.normals[v]) * offset_m;
+Origin origin_of(const geometry::Mesh& mesh, std::span<const geometry::Vec3f> origins, std::size_t v) {
+  const double ground_z = -mesh.frame_origin_m[2];
+  const Vec3 at(origins[v]);
+  return {at, double(mesh.positions_m[v][2]) - ground_z, std::max(0.0, at.z - ground_z)};
+}
+
+// Distance to the ground plane along d from an origin at height h, infinite for rays that do not descend.
+float ground_distance(double height_m, const Vec3& d) { return d.z < 0 ? float(height_m / -d.z) : kInf; }
+
+void check_origins(const geometry::Mesh& mesh, std::span<const geometry::Vec3f> origins) {
+  if (origins.size() != mesh.vertex_count())
+    throw std::invalid_argument("visibility: " + std::to_string(origins.size()) + " ray origins for " +
+                                std::to_string(mesh.vertex_count()) + " vertices");
 }
 
 // Shoots `count` rays from o along dirs and classifies each; a vertex under the ground sees only ground.
@@ -56,20 +72,10 @@ struct StreamTracer {
 
 }  // namespace
 
-double ray_offset_m(const geometry::Mesh& mesh) {
-  Vec3 lo{1e300, 1e300, 1e300}, hi{-1e300, -1e300, -1e300};
-  double far = 0;
-  for (const auto& p : mesh.positions_m) {
-    const Vec3 v(p);
-    lo = {std::min(lo.x, v.x), std::min(lo.y, v.y), std::min(lo.z, v.z)};
-    hi = {std::max(hi.x, v.x), std::max(hi.y, v.y), std::max(hi.z, v.z)};
-    far = std::max({far, std::abs(v.x), std::abs(v.y), std::abs(v.z)});
-  }
-  return 1e-4 * std::max({length(hi - lo), far, 1e-3});
-}
-
-ViewFactors compute_view_factors(RTCScene scene, const geometry::Mesh& mesh, int directions, double offset_m,
-                                 int threads, const std::vector<std::uint8_t>* mask) {
+ViewFactors compute_view_factors(RTCScene scene, const geometry::Mesh& mesh, int directions,
+                                 std::span<const geometry::Vec3f> origins, int threads,
+                                 const std::vector<std::uint8_t>* mask) {
+  check_origins(mesh, origins);
   const std::size_t n = mesh.vertex_count();
   ViewFactors vf;
   vf.f_sky.assign(n, 0.0f);
@@ -80,8 +86,8 @@ ViewFactors compute_view_factors(RTCScene scene, const geometry::Mesh& mesh, int
     std::vector<float> dir_z(kStream);
     for (std::size_t v = begin; v < end; ++v) {
       if (mask && !(*mask)[v]) continue;
-      const Vec3 o = origin_of(mesh, v, offset_m);
-      if (o.z <= 0) {  // under the ground plane: nothing but ground
+      const Origin o = origin_of(mesh, origins, v);
+      if (o.vertex_height_m < 0) {  // under the ground plane: nothing but ground
         vf.f_gnd[v] = 1.0f;
         continue;
       }
@@ -96,7 +102,7 @@ ViewFactors compute_view_factors(RTCScene scene, const geometry::Mesh& mesh, int
           concentric_cosine_direction(to_unit_float(owen_scramble(reverse_bits(i), seed0)),
                                       to_unit_float(owen_scramble(sobol_dimension1(i), seed1)), x, y, z);
           const Vec3 d = frame.to_world(x, y, z);
-          set_ray(tracer.rays[j], o, d, ground_distance(o, d));
+          set_ray(tracer.rays[j], o.at, d, ground_distance(o.height_m, d));
           dir_z[j] = float(d.z);
         }
         tracer.trace(m);
@@ -114,7 +120,8 @@ ViewFactors compute_view_factors(RTCScene scene, const geometry::Mesh& mesh, int
 }
 
 ViewFactors compute_view_factors_grid(RTCScene scene, const geometry::Mesh& mesh, int cells_per_hemisphere,
-                                      double offset_m, int threads) {
+                                      std::span<const geometry::Vec3f> origins, int threads) {
+  check_origins(mesh, origins);
   // Rings of equal zenith width and 4 x rings sectors of equal azimuth width, on both hemispheres.
   const int rings = std::max(1, int(std::lround(std::sqrt(cells_per_hemisphere / 4.0))));
   const int sectors = std::max(4, cells_per_hemisphere / rings);
@@ -146,8 +153,8 @@ ViewFactors compute_view_factors_grid(RTCScene scene, const geometry::Mesh& mesh
     std::vector<float> dir_z(kStream);
     for (std::size_t v = begin; v < end; ++v) {
       const Vec3 nrm(mesh.normals[v]);
-      const Vec3 o = origin_of(mesh, v, offset_m);
-      if (o.z <= 0) {
+      const Origin o = origin_of(mesh, origins, v);
+      if (o.vertex_height_m < 0) {
         vf.f_gnd[v] = 1.0f;
         continue;
       }
@@ -164,7 +171,7 @@ ViewFactors compute_view_factors_grid(RTCScene scene, const geometry::Mesh& mesh
       for (const Cell& c : cells) {
         const double cosine = dot(nrm, c.dir);
         if (cosine <= 0) continue;
-        set_ray(tracer.rays[m], o, c.dir, ground_distance(o, c.dir));
+        set_ray(tracer.rays[m], o.at, c.dir, ground_distance(o.height_m, c.dir));
         weight[m] = cosine * c.solid_angle / std::numbers::pi;
         dir_z[m] = float(c.dir.z);
         if (++m == kStream) flush();
@@ -177,8 +184,10 @@ ViewFactors compute_view_factors_grid(RTCScene scene, const geometry::Mesh& mesh
   return vf;
 }
 
-std::size_t direct_visibility(RTCScene scene, const geometry::Mesh& mesh, Vec3 to_sun, double offset_m, int threads,
+std::size_t direct_visibility(RTCScene scene, const geometry::Mesh& mesh, Vec3 to_sun,
+                              std::span<const geometry::Vec3f> origins, int threads,
                               const std::vector<std::uint8_t>* mask, bool cull_facing_away, std::vector<float>& visible) {
+  check_origins(mesh, origins);
   const std::size_t n = mesh.vertex_count();
   visible.assign(n, 0.0f);
   std::atomic<std::size_t> cast{0};
@@ -194,9 +203,9 @@ std::size_t direct_visibility(RTCScene scene, const geometry::Mesh& mesh, Vec3 t
       if (mask && !(*mask)[v]) continue;
       const Vec3 nrm(mesh.normals[v]);
       if (cull_facing_away && dot(nrm, to_sun) <= 0) continue;
-      const Vec3 o = origin_of(mesh, v, offset_m);
-      if (o.z <= 0 || to_sun.z <= 0) continue;  // the ground plane hides the sun
-      set_ray(ray, o, to_sun, kInf);
+      const Origin o = origin_of(mesh, origins, v);
+      if (o.vertex_height_m < 0 || to_sun.z <= 0) continue;  // the ground plane hides the sun
+      set_ray(ray, o.at, to_sun, kInf);
       rtcOccluded1(scene, &context, &ray);
       visible[v] = ray.tfar == -kInf ? 0.0f : 1.0f;
       ++local_cast;

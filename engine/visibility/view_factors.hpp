@@ -1,11 +1,13 @@
 // Per-vertex sky and ground view factors and direct-sun visibility by ray casting (DESIGN.md
 // sections 3-4). The ground is the plane z = 0: rays are clipped at it analytically, so a ray that
 // reaches it unblocked (or leaves downwards) sees ground, one that leaves upwards sees sky.
+// The ground is z = 0 in the world: at -frame_origin_m.z in the frame of a recentred mesh.
 #pragma once
 
 #include <embree3/rtcore.h>
 
 #include <cstdint>
+#include <span>
 #include <vector>
 
 #include "engine/geometry/mesh.hpp"
@@ -17,26 +19,27 @@ struct ViewFactors {
   std::vector<float> f_sky, f_gnd;  // one per vertex; 1 - f_sky - f_gnd is what the body and occluders fill
 };
 
-// Ray origins sit this far out along the vertex normal: 1e-4 of the mesh size (and of its distance
-// from the origin, for float precision), well above float rounding and well below any feature.
-double ray_offset_m(const geometry::Mesh& mesh);
+// Every function here takes `origins`, one per vertex (visibility::ray_origins(mesh)), and a mesh in
+// the scene's frame (RayScene: the first mesh's). A vertex below the ground sees only ground; one on
+// it (z = 0, its origin a few ULPs under) sees ground downwards and traces upwards.
 
 // N cosine-weighted Owen-scrambled Sobol directions per vertex (vertex i always gets the same set,
 // whatever the thread count). Vertices with a zero `mask` entry get 0 and cast no ray.
-ViewFactors compute_view_factors(RTCScene scene, const geometry::Mesh& mesh, int directions, double offset_m,
-                                 int threads, const std::vector<std::uint8_t>* mask = nullptr);
+ViewFactors compute_view_factors(RTCScene scene, const geometry::Mesh& mesh, int directions,
+                                 std::span<const geometry::Vec3f> origins, int threads,
+                                 const std::vector<std::uint8_t>* mask = nullptr);
 
 // The paper's estimator, as the benchmark baseline: a regular (zenith x azimuth) grid of cells over each
 // hemisphere of the world, each cell represented by its barycentre direction and weighted by its solid
 // angle times the cosine to the normal. `cells_per_hemisphere` is rounded to rings x 4 rings sectors.
 ViewFactors compute_view_factors_grid(RTCScene scene, const geometry::Mesh& mesh, int cells_per_hemisphere,
-                                      double offset_m, int threads);
+                                      std::span<const geometry::Vec3f> origins, int threads);
 
 // V(x, s) in {0, 1} per vertex for the unit direction `to_sun` (same frame as the mesh). With
 // `cull_facing_away`, vertices with n.s <= 0 cast no ray and get 0 (their direct term is 0 anyway).
 // Vertices with a zero `mask` entry get 0. Returns the number of rays cast.
-std::size_t direct_visibility(RTCScene scene, const geometry::Mesh& mesh, geometry::Vec3 to_sun, double offset_m,
-                              int threads, const std::vector<std::uint8_t>* mask, bool cull_facing_away,
+std::size_t direct_visibility(RTCScene scene, const geometry::Mesh& mesh, geometry::Vec3 to_sun,
+                              std::span<const geometry::Vec3f> origins, int threads, const std::vector<std::uint8_t>* mask, bool cull_facing_away,
                               std::vector<float>& visible);
 
 }  // namespace uvdose::visibility

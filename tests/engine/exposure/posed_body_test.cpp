@@ -288,5 +288,37 @@ TEST(PosedBody, BadInputsAreErrors) {
   EXPECT_NE(r.message().find("/nonexistent/shade.obj"), std::string::npos);
 }
 
+// Issue 13 item 4: a body centred on its own origin (as MakeHuman exports it) reaches under the
+// ground, where its lower half would see only ground. Refused, naming the way out; on the ground it
+// builds, and a scene that declares it may cross z = 0 builds too.
+TEST(PosedBody, BodyBelowTheGroundIsRefusedNamingOnGround) {
+  Mesh centred = standing();
+  const geometry::Bounds b = geometry::bounds_of(centred);
+  geometry::transform(centred, geometry::Mat3::identity(), {0, 0, -(b.lo.z + b.hi.z) / 2});
+  VisibilityOptions vo;
+  vo.directions = 16;
+  vo.threads = 2;
+  auto refused = PosedBody::build(centred, {}, vo);
+  ASSERT_FALSE(refused);
+  EXPECT_NE(refused.message().find("below the ground"), std::string::npos) << refused.message();
+  EXPECT_NE(refused.message().find("--on-ground"), std::string::npos) << refused.message();
+  vo.allow_below_ground = true;
+  auto declared = PosedBody::build(centred, {}, vo);
+  ASSERT_TRUE(declared) << declared.message();
+  // Every vertex under z = 0 sees only ground there: what the refusal protects against.
+  std::size_t under = 0;
+  for (std::size_t i = 0; i < centred.vertex_count(); ++i)
+    if (centred.positions_m[i][2] < 0) {
+      ++under;
+      EXPECT_EQ((*declared)->f_gnd()[i], 1.0f);
+    }
+  EXPECT_GT(under, centred.vertex_count() / 4);
+  // A sole within the tolerance of the ground is standing on it.
+  Mesh sunk = standing();
+  geometry::transform(sunk, geometry::Mat3::identity(), {0, 0, -0.5 * kGroundToleranceM});
+  vo.allow_below_ground = false;
+  EXPECT_TRUE(PosedBody::build(sunk, {}, vo));
+}
+
 }  // namespace
 }  // namespace uvdose::exposure

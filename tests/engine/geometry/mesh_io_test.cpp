@@ -163,5 +163,102 @@ TEST_F(MeshIo, ZoneCsvErrorsNameTheLine) {
   EXPECT_NE(partial.message().find("no zone for vertex 1"), std::string::npos) << partial.message();
 }
 
+// A 2 m x 1 mm strip of triangles at Swiss LV95 coordinates (2.6e6 m east, 1.2e6 m north, 500 m up),
+// where float alone resolves 0.25 m: every vertex must come back within a micrometre.
+struct SurveyStrip {
+  std::vector<Vec3> world;
+  std::vector<std::array<std::uint32_t, 3>> triangles;
+};
+SurveyStrip survey_strip() {
+  SurveyStrip s;
+  const Vec3 at{2600000.123, 1200000.456, 500.0};
+  for (int i = 0; i <= 20; ++i) {
+    s.world.push_back(at + Vec3{0.1 * i, 0, 0});
+    s.world.push_back(at + Vec3{0.1 * i, 0.001, 0.0005 * i});
+  }
+  for (std::uint32_t i = 0; i < 20; ++i) {
+    s.triangles.push_back({2 * i, 2 * i + 2, 2 * i + 1});
+    s.triangles.push_back({2 * i + 1, 2 * i + 2, 2 * i + 3});
+  }
+  return s;
+}
+
+void expect_survey_strip(const Result<Mesh>& m, const SurveyStrip& s) {
+  ASSERT_TRUE(m) << m.message();
+  ASSERT_EQ(m->triangles.size(), s.triangles.size());  // none lost to float precision
+  ASSERT_EQ(m->vertex_count(), s.world.size());
+  EXPECT_NE(m->frame_origin_m[0], 0.0);
+  for (std::size_t i = 0; i < m->vertex_count(); ++i) {
+    // finish_mesh keeps vertices in first-use order: match each to the nearest original.
+    const Vec3 p = world_position(*m, i);
+    double best = 1e300;
+    for (const Vec3& q : s.world) best = std::min(best, length(p - q));
+    ASSERT_LT(best, 1e-6) << "vertex " << i;
+  }
+}
+
+TEST_F(MeshIo, SurveyCoordinatesKeepMicrometresInObjAsciiPlyAndDoublePly) {
+  const SurveyStrip s = survey_strip();
+  char buf[128];
+  std::string obj, ascii_ply, binary_ply;
+  for (const Vec3& p : s.world) {
+    std::snprintf(buf, sizeof buf, "%.17g %.17g %.17g", p.x, p.y, p.z);
+    obj += std::string("v ") + buf + "\n";
+    ascii_ply += std::string(buf) + "\n";
+  }
+  for (const auto& t : s.triangles) {
+    obj += "f " + std::to_string(t[0] + 1) + " " + std::to_string(t[1] + 1) + " " + std::to_string(t[2] + 1) + "\n";
+    ascii_ply += "3 " + std::to_string(t[0]) + " " + std::to_string(t[1]) + " " + std::to_string(t[2]) + "\n";
+  }
+  const std::string head = "ply\nformat FORMAT 1.0\nelement vertex " + std::to_string(s.world.size()) +
+                           "\nproperty double x\nproperty double y\nproperty double z\nelement face " +
+                           std::to_string(s.triangles.size()) + "\nproperty list uchar int vertex_indices\nend_header\n";
+  auto with_format = [&](const std::string& f) {
+    std::string h = head;
+    h.replace(h.find("FORMAT"), 6, f);
+    return h;
+  };
+  std::string bin = with_format("binary_little_endian");
+  for (const Vec3& p : s.world)
+    for (double c : {p.x, p.y, p.z}) bin.append(reinterpret_cast<const char*>(&c), 8);
+  for (const auto& t : s.triangles) {
+    bin.push_back(char(3));
+    for (auto v : t) {
+      const auto i = std::int32_t(v);
+      bin.append(reinterpret_cast<const char*>(&i), 4);
+    }
+  }
+  expect_survey_strip(load_mesh(write("lv95.obj", obj)), s);
+  expect_survey_strip(load_mesh(write("lv95_ascii.ply", with_format("ascii") + ascii_ply)), s);
+  expect_survey_strip(load_mesh(write("lv95_double.ply", bin)), s);
+  // Written back (double coordinates for a recentred mesh) and read again: still exact.
+  auto m = load_mesh((dir / "lv95.obj").string());
+  ASSERT_TRUE(m);
+  ASSERT_TRUE(write_ply(*m, (dir / "back.ply").string()));
+  expect_survey_strip(load_mesh((dir / "back.ply").string()), s);
+}
+
+TEST_F(MeshIo, MeshTooLargeForFloatIsRefusedNamingTheCount) {
+  // Millimetre triangles 1e8 m apart in one mesh: float resolves about 8 m across it.
+  RawMesh raw;
+  std::vector<Vec3> world;
+  for (double x : {0.0, 1e8})
+    for (Vec3 d : {Vec3{0, 0, 0}, Vec3{0.001, 0, 0}, Vec3{0, 0.001, 0}}) world.push_back(Vec3{x, 0, 0} + d);
+  raw.triangles = {{0, 1, 2}, {3, 4, 5}};
+  auto st = set_world_positions(raw, world, "huge.obj");
+  ASSERT_FALSE(st);
+  EXPECT_NE(st.message().find("huge.obj"), std::string::npos) << st.message();
+  EXPECT_NE(st.message().find("of 2 triangles"), std::string::npos) << st.message();
+}
+
+TEST_F(MeshIo, MeshNearTheOriginKeepsFrameOriginZero) {
+  RawMesh raw;
+  const std::vector<Vec3> world = {{0, 0, 0}, {1, 0, 0}, {0, 1, 1.7}};
+  raw.triangles = {{0, 1, 2}};
+  ASSERT_TRUE(set_world_positions(raw, world, "body"));
+  EXPECT_EQ(raw.frame_origin_m, (std::array<double, 3>{0, 0, 0}));
+  EXPECT_EQ(raw.positions_m[2][2], 1.7f);
+}
+
 }  // namespace
 }  // namespace uvdose::geometry

@@ -397,7 +397,10 @@ TEST(MeshFileOccluder, LoadsTheFileInWorldCoordinates) {
   fs::remove_all(dir);
   ASSERT_TRUE(m) << m.message();
   ASSERT_EQ(m->vertex_count(), shed.vertex_count());
-  const auto b = geometry::bounds_of(*m);
+  // World bounds: the shed lies farther from the origin than its size, so it comes recentred.
+  const auto local = geometry::bounds_of(*m);
+  const geometry::Vec3 origin = geometry::frame_origin(*m);
+  const geometry::Bounds b{local.lo + origin, local.hi + origin};
   EXPECT_NEAR(b.lo.x, 2.0, kFloat);
   EXPECT_NEAR(b.hi.x, 3.0, kFloat);
   EXPECT_NEAR(b.lo.y, -1.0, kFloat);

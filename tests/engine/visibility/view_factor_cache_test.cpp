@@ -76,10 +76,9 @@ void write_bytes(const std::string& path, const std::vector<char>& bytes) {
   out.write(bytes.data(), std::streamsize(bytes.size()));
 }
 
-CacheKey key_of(const Mesh& body, std::initializer_list<const Mesh*> occluders, int directions = 256,
-                double offset_m = 1e-4) {
+CacheKey key_of(const Mesh& body, std::initializer_list<const Mesh*> occluders, int directions = 256) {
   std::vector<const Mesh*> occ(occluders);
-  return view_factor_key(body, occ, directions, offset_m);
+  return view_factor_key(body, occ, directions);
 }
 
 TEST(ViewFactorCache, StoreThenLoadIsBitExact) {
@@ -167,7 +166,9 @@ TEST(ViewFactorCache, EveryInputChangesTheKey) {
   hat_moved.positions_m[0][0] += 1e-3f;
   expect_new(key_of(body, {&hat_moved}), "the occluder moved");
   expect_new(key_of(body, {&hat}, 257), "directions");
-  expect_new(key_of(body, {&hat}, 256, std::nextafter(1e-4, 1.0)), "ray offset by one ulp");
+  Mesh body_elsewhere = body;
+  body_elsewhere.frame_origin_m[0] = 1000.0;  // the same local positions in another place
+  expect_new(key_of(body_elsewhere, {&hat}), "the body's frame origin moved");
   // The occluder folded into the body is another scene layout, hence another key.
   Mesh merged = body;
   geometry::append(merged, hat);

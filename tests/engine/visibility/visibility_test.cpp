@@ -6,6 +6,7 @@
 #include <numbers>
 
 #include "engine/visibility/embree_scene.hpp"
+#include "engine/visibility/ray_origins.hpp"
 #include "engine/visibility/view_factors.hpp"
 #include "tests/engine/geometry/test_meshes.hpp"
 
@@ -36,7 +37,7 @@ std::unique_ptr<RayScene> scene_of(std::initializer_list<const Mesh*> meshes) {
 // and no ray may hit the mesh itself (F_sky + F_gnd == 1 exactly: zero self-occlusion).
 void expect_convex_oracle(const Mesh& mesh, int n) {
   auto scene = scene_of({&mesh});
-  const auto vf = compute_view_factors(scene->get(), mesh, n, ray_offset_m(mesh), 2);
+  const auto vf = compute_view_factors(scene->get(), mesh, n, ray_origins(mesh), 2);
   double sum_err = 0;
   for (std::size_t i = 0; i < mesh.vertex_count(); ++i) {
     const double cosb = mesh.normals[i][2];
@@ -73,7 +74,7 @@ TEST(ViewFactors, PitFloorSeesDiscOfSky) {
   const Mesh floor = gt::tilted_plane(0.002, 2, 0, {0, 0, 1e-3});
   auto scene = scene_of({&wall});
   const int n = 65536;
-  const auto vf = compute_view_factors(scene->get(), floor, n, ray_offset_m(floor), 2);
+  const auto vf = compute_view_factors(scene->get(), floor, n, ray_origins(floor), 2);
   const double expected = r * r / (r * r + h * h);  // the plate sits 1 mm above the floor: negligible
   for (std::size_t i = 0; i < floor.vertex_count(); ++i) {
     EXPECT_NEAR(vf.f_sky[i], expected, vertex_tolerance(expected, n)) << i;
@@ -97,7 +98,7 @@ TEST(ViewFactors, StreetCanyonFloorMatchesTwoDimensionalFormula) {
   const Mesh floor = gt::tilted_plane(0.002, 2, 0, {0, 0, 1e-3});
   auto scene = scene_of({&walls});
   const int n = 65536;
-  const auto vf = compute_view_factors(scene->get(), floor, n, ray_offset_m(floor), 2);
+  const auto vf = compute_view_factors(scene->get(), floor, n, ray_origins(floor), 2);
   const double a1 = std::atan2(2.0, 1.0), a2 = std::atan2(1.0, 2.0);
   // 3-D walls of finite length L at distance d miss about d / L of the 2-D blockage: < 0.005 here.
   const double expected = (std::cos(a1) + std::cos(a2)) / 2;
@@ -110,7 +111,7 @@ template <class Use>
 double mean_direct(const Mesh& m, Vec3 s, Use use, bool cull, int threads = 2) {
   auto scene = scene_of({&m});
   std::vector<float> vis;
-  direct_visibility(scene->get(), m, s, ray_offset_m(m), threads, nullptr, cull, vis);
+  direct_visibility(scene->get(), m, s, ray_origins(m), threads, nullptr, cull, vis);
   double num = 0, den = 0;
   for (std::size_t i = 0; i < m.vertex_count(); ++i) {
     if (!use(i)) continue;
@@ -150,8 +151,8 @@ TEST(DirectVisibility, CullingFacingAwayChangesNothing) {
   geometry::append(both, t);
   for (double z : {10.0, 60.0, 89.0, 95.0}) {
     std::vector<float> culled, full;
-    const auto n_culled = direct_visibility(scene->get(), both, sun(z, 200), ray_offset_m(both), 2, nullptr, true, culled);
-    const auto n_full = direct_visibility(scene->get(), both, sun(z, 200), ray_offset_m(both), 2, nullptr, false, full);
+    const auto n_culled = direct_visibility(scene->get(), both, sun(z, 200), ray_origins(both), 2, nullptr, true, culled);
+    const auto n_full = direct_visibility(scene->get(), both, sun(z, 200), ray_origins(both), 2, nullptr, false, full);
     for (std::size_t i = 0; i < both.vertex_count(); ++i) {
       const double c = std::max(0.0, dot(Vec3(both.normals[i]), sun(z, 200)));
       ASSERT_EQ(c * culled[i], c * full[i]) << i;
@@ -168,13 +169,13 @@ TEST(ViewFactors, OneThreadEqualsManyThreads) {
   Mesh both = s;
   geometry::append(both, t);
   auto scene = scene_of({&both});
-  const auto one = compute_view_factors(scene->get(), both, 128, ray_offset_m(both), 1);
-  const auto four = compute_view_factors(scene->get(), both, 128, ray_offset_m(both), 4);
+  const auto one = compute_view_factors(scene->get(), both, 128, ray_origins(both), 1);
+  const auto four = compute_view_factors(scene->get(), both, 128, ray_origins(both), 4);
   EXPECT_EQ(one.f_sky, four.f_sky);
   EXPECT_EQ(one.f_gnd, four.f_gnd);
   std::vector<float> v1, v4;
-  direct_visibility(scene->get(), both, sun(40, 10), ray_offset_m(both), 1, nullptr, true, v1);
-  direct_visibility(scene->get(), both, sun(40, 10), ray_offset_m(both), 4, nullptr, true, v4);
+  direct_visibility(scene->get(), both, sun(40, 10), ray_origins(both), 1, nullptr, true, v1);
+  direct_visibility(scene->get(), both, sun(40, 10), ray_origins(both), 4, nullptr, true, v4);
   EXPECT_EQ(v1, v4);
 }
 
@@ -183,7 +184,7 @@ TEST(ViewFactors, GridBaselineAgreesOnPlanes) {
   for (double tilt : {0.0, 45.0, 90.0}) {
     const Mesh p = gt::tilted_plane(1.0, 2, tilt, {0, 0, 2});
     auto scene = scene_of({&p});
-    const auto vf = compute_view_factors_grid(scene->get(), p, 1024, ray_offset_m(p), 1);
+    const auto vf = compute_view_factors_grid(scene->get(), p, 1024, ray_origins(p), 1);
     const double sky = (1 + std::cos(tilt * kPi / 180)) / 2;
     for (std::size_t i = 0; i < p.vertex_count(); ++i) EXPECT_NEAR(vf.f_sky[i], sky, 0.02) << tilt;
   }
