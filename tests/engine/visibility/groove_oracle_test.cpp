@@ -195,7 +195,9 @@ TEST(ScaleFreeOrigins, CubeOnTheGroundFarFromTheOriginMatchesTiltedPlaneFormula)
   for (double at : {0.0, 1e7}) {
     SCOPED_TRACE(at);
     const Mesh cube = standing_cube(at, at);
-XX
+    if (at != 0) {
+      EXPECT_EQ(cube.frame_origin_m[0], at);  // recentred: float keeps the cube's own precision
+    }
     std::vector<const Mesh*> meshes{&cube};
     auto scene = RayScene::build(device(), meshes).value();
     const auto vf = compute_view_factors(scene->get(), cube, n, ray_origins(cube), 2);
