@@ -1,9 +1,12 @@
 // Exposure geometry benchmarks: view-factor error against run time (Owen-scrambled Sobol vs the paper's
 // hemisphere grid, against a 65,536-direction reference) on the standing mannequin at about 20k vertices,
 // and direct-sun visibility on one core against a plain rtcOccluded1 loop. Prints markdown tables.
+// Also tried (issue 13): N directions only where a 32-direction screen finds the hemisphere partly
+// blocked, the tilted-plane formula elsewhere.
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
 #include <filesystem>
 #include <limits>
@@ -51,6 +54,28 @@ double best_time(int repeats, F&& f) {
   return best;
 }
 
+// A kScreen-direction pass finds the vertices whose hemisphere is partly blocked; only they get N
+// directions. An unblocked vertex sees sky and ground as an unobstructed tilted plane: exactly
+// (1 + cos b)/2 and (1 - cos b)/2, no sampling noise. The risk is a small occluder the screen misses.
+constexpr int kScreen = 32;
+visibility::ViewFactors screened_view_factors(RTCScene scene, const geometry::Mesh& mesh, int n,
+                                              const std::vector<geometry::Vec3f>& origins, int threads) {
+  visibility::ViewFactors vf = visibility::compute_view_factors(scene, mesh, kScreen, origins, threads);
+  std::vector<std::uint8_t> blocked(mesh.vertex_count(), 0);
+  for (std::size_t i = 0; i < mesh.vertex_count(); ++i) {
+    if (vf.f_sky[i] + vf.f_gnd[i] < 1.0f) {
+      blocked[i] = 1;
+    } else {
+      vf.f_sky[i] = float((1 + mesh.normals[i][2]) / 2);
+      vf.f_gnd[i] = 1.0f - vf.f_sky[i];
+    }
+  }
+  const visibility::ViewFactors full = visibility::compute_view_factors(scene, mesh, n, origins, threads, &blocked);
+  for (std::size_t i = 0; i < mesh.vertex_count(); ++i)
+    if (blocked[i]) vf.f_sky[i] = full.f_sky[i], vf.f_gnd[i] = full.f_gnd[i];
+  return vf;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -92,6 +117,13 @@ int main(int argc, char** argv) {
     const Errors eq = errors(qmc, ref);
     std::printf("| %d | Sobol+Owen, cosine | %d | %.3f | %.4f | %.4f | %.4f | %.4f |\n", n, n, tq, eq.rms_sky, eq.max_sky,
                 eq.rms_gnd, eq.max_gnd);
+    if (n > kScreen) {
+      visibility::ViewFactors screened;
+      const double ts = best_time(repeats, [&] { screened = screened_view_factors(scene->get(), mesh, n, origins, threads); });
+      const Errors es = errors(screened, ref);
+      std::printf("| %d | screen %d, then Sobol+Owen where blocked | %d-%d | %.3f | %.4f | %.4f | %.4f | %.4f |\n", n, kScreen,
+                  kScreen, kScreen + n, ts, es.rms_sky, es.max_sky, es.rms_gnd, es.max_gnd);
+    }
     const double tg = best_time(repeats, [&] { grid = visibility::compute_view_factors_grid(scene->get(), mesh, n, origins, threads); });
     const Errors eg = errors(grid, ref);
     std::printf("| %d | paper grid (barycentres) | ~%d | %.3f | %.4f | %.4f | %.4f | %.4f |\n", n, n, tg, eg.rms_sky, eg.max_sky,

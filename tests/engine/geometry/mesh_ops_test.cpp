@@ -62,16 +62,17 @@ TEST(MeshNormals, SubdividedFacesKeepTheirPlaneNormalAndEdgesTheBisector) {
 }
 
 TEST(MeshNormals, VertexWhoseFaceNormalsCancelTakesAFacesNormal) {
-  // A sheet folded flat onto itself along x = 0 (two triangles back to back sharing an edge, a
-  // non-manifold fin): weighted normals cancel exactly at the fold's vertices.
+  // A vertical fin in the plane x = 0 made of a sheet doubled back on itself (two triangles back to
+  // back on the same corners) and a third on the shared edge (non-manifold): weighted normals cancel
+  // exactly at the doubled triangle's corners. The old fallback there was +z, along the fin.
   RawMesh raw;
-  raw.positions_m = {{0, 0, 0}, {0, 1, 0}, {1, 0, 0}, {1, 1, 0.0f}};
+  raw.positions_m = {{0, 0, 0}, {0, 1, 0}, {0, 0, 1}, {0, 1, 1.0f}};
   raw.triangles = {{0, 2, 1}, {0, 1, 2}, {1, 2, 3}};
   const Mesh m = finish_mesh(std::move(raw), "fold").value();
   for (std::size_t i = 0; i < m.vertex_count(); ++i) {
     const Vec3 n(m.normals[i]);
     EXPECT_NEAR(length(n), 1.0, 1e-6) << i;
-    EXPECT_NEAR(std::abs(n.z), 1.0, 1e-6) << i;  // the normal of one of the faces there, not an arbitrary axis
+    EXPECT_NEAR(std::abs(n.x), 1.0, 1e-6) << i;  // the normal of one of the faces there, not an arbitrary axis
   }
 }
 
