@@ -80,19 +80,24 @@ visibility::ViewFactors screened_view_factors(RTCScene scene, const geometry::Me
 
 int main(int argc, char** argv) {
   // The reference is cached on disk: the first argument that is not a --flag names the directory.
-  std::string cache_dir = "build/bench/vf-cache";
-  for (int i = 1; i < argc; ++i)
-    if (std::string(argv[i]).rfind("--", 0) != 0) cache_dir = argv[i];
+  // --posture NAME measures another posture (sitting: skin surfaces that nearly touch).
+  std::string cache_dir = "build/bench/vf-cache", posture = "standing";
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    if (a == "--posture" && i + 1 < argc) posture = argv[++i];
+    else if (a.rfind("--", 0) != 0) cache_dir = a;
+  }
   const int threads = 2;
   geometry::MannequinOptions mo;
   mo.target_vertices = 20000;
+  mo.posture = geometry::parse_posture(posture).value();
   const geometry::Mesh mesh = geometry::make_mannequin(mo).value();
   auto device = visibility::EmbreeDevice::create(threads).value();
   std::vector<const geometry::Mesh*> meshes{&mesh};
   auto scene = visibility::RayScene::build(device, meshes).value();
   const auto origins = visibility::ray_origins(mesh);
-  std::printf("Standing mannequin: %zu vertices, %zu triangles; %d threads\n\n", mesh.vertex_count(), mesh.triangles.size(),
-              threads);
+  std::printf("Mannequin, %s: %zu vertices, %zu triangles; %d threads\n\n", posture.c_str(), mesh.vertex_count(),
+              mesh.triangles.size(), threads);
 
   // Reference: 65,536 directions per vertex, cached on disk (it takes minutes).
   const int kReference = 65536;

@@ -108,7 +108,10 @@ Result<ShiftedMeshFile> shift_obj(std::string bytes, const std::string& path) {
       continue;
     }
     shifted += line.substr(0, b);
-    for (int c = 0; c < 3; ++c) shifted += " " + format_coordinate(p[c] - out.centre[c]);
+    for (int c = 0; c < 3; ++c) {
+      shifted += ' ';
+      shifted += format_coordinate(p[c] - out.centre[c]);
+    }
     shifted += line.substr(e);
   }
   out.bytes = std::move(shifted);
@@ -226,7 +229,10 @@ Result<ShiftedMeshFile> shift_ply(std::string bytes, const std::string& path) {
         std::vector<std::string> tokens{std::istream_iterator<std::string>(words), {}};
         for (int c = 0; c < 3; ++c)
           tokens[std::size_t(xyz[c])] = format_coordinate(coords[next_vertex][std::size_t(c)] - out.centre[std::size_t(c)]);
-        for (std::size_t t = 0; t < tokens.size(); ++t) shifted += (t ? " " : "") + tokens[t];
+        for (std::size_t t = 0; t < tokens.size(); ++t) {
+          if (t) shifted += ' ';
+          shifted += tokens[t];
+        }
         shifted += '\n';
         ++next_vertex;
       } else {
