@@ -29,4 +29,33 @@ if "$uvdose" viewfactors --mesh "$tmp/missing.ply" --csv 2>"$tmp/err.txt"; then 
 grep -q "missing.ply" "$tmp/err.txt" || fail "error does not name the file"
 if "$uvdose" mannequin --posture handstand -o "$tmp/x.ply" 2>"$tmp/err2.txt"; then fail "bad posture accepted"; fi
 grep -q "handstand" "$tmp/err2.txt" || fail "error does not name the posture"
+grep -q "bending_forward" "$tmp/err2.txt" || fail "posture list lacks the documented names"
+
+# Issue 13: a cube centred on the origin (half under the ground) is refused naming --on-ground, and
+# stood on the ground with it; wound inwards, it is turned outwards (its top sees the sky); in
+# survey coordinates (2.6e6 m east) the CSV keeps millimetres.
+cube() {  # x0 y0 z0 inward(0/1)
+  local x=$1 y=$2 z=$3 inward=$4
+  for i in 0 1 2 3 4 5 6 7; do
+    printf 'v %.3f %.3f %.3f\n' "$(echo "$x + ($i % 2)" | bc)" "$(echo "$y + ($i / 2 % 2)" | bc)" "$(echo "$z + ($i / 4)" | bc)"
+  done
+  local faces=("1 3 4 2" "5 6 8 7" "1 2 6 5" "3 7 8 4" "1 5 7 3" "2 4 8 6")
+  for f in "${faces[@]}"; do
+    read -r a b c d <<<"$f"
+    if [[ $inward == 1 ]]; then echo "f $a $c $b"; echo "f $a $d $c"; else echo "f $a $b $c"; echo "f $a $c $d"; fi
+  done
+}
+cube -0.5 -0.5 -0.5 0 >"$tmp/centred.obj"
+if "$uvdose" viewfactors --mesh "$tmp/centred.obj" --directions 16 --csv >/dev/null 2>"$tmp/err3.txt"; then
+  fail "a mesh under the ground was accepted"
+fi
+grep -q -- "--on-ground" "$tmp/err3.txt" || fail "the refusal does not name --on-ground: $(cat "$tmp/err3.txt")"
+"$uvdose" viewfactors --mesh "$tmp/centred.obj" --on-ground --directions 64 --csv >"$tmp/vf3.csv" || fail "--on-ground refused"
+cube 0 0 0 1 >"$tmp/inward.obj"
+"$uvdose" viewfactors --mesh "$tmp/inward.obj" --directions 64 --csv >"$tmp/vf4.csv" 2>/dev/null || fail "inward cube refused"
+awk -F, 'NR > 1 && $3 > 0.99 && ($6 < 0.5 || $8 < 0.6) { bad = 1 } END { exit bad }' "$tmp/vf4.csv" \
+  || fail "the inward cube's top was not turned to face the sky"
+cube 2600000.123 1200000.456 0 0 >"$tmp/lv95.obj"
+"$uvdose" viewfactors --mesh "$tmp/lv95.obj" --directions 16 --csv >"$tmp/vf5.csv" || fail "survey coordinates refused"
+grep -q "^2600000.123000,1200000.456000," "$tmp/vf5.csv" || fail "survey coordinates lost precision: $(sed -n 2p "$tmp/vf5.csv")"
 echo OK
