@@ -210,7 +210,9 @@ TEST(HatMesh, WideBrimHatIsAFlatRingOfTheBrimWidthAroundTheCrown) {
   // Everything outside the crown is the brim, flat at the rim height.
   for (const auto& p : m->positions_m) {
     const Vec3 d = Vec3(p) - h.centre;
-    if (std::hypot(d.x, d.y) > crown_r(h) + 1e-3) ASSERT_NEAR(d.z, rim_h(h), kFloat);
+    if (std::hypot(d.x, d.y) > crown_r(h) + 1e-3) {
+      ASSERT_NEAR(d.z, rim_h(h), kFloat);
+    }
   }
 }
 
