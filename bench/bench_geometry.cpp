@@ -1,9 +1,12 @@
 // Exposure geometry benchmarks: view-factor error against run time (Owen-scrambled Sobol vs the paper's
 // hemisphere grid, against a 65,536-direction reference) on the standing mannequin at about 20k vertices,
 // and direct-sun visibility on one core against a plain rtcOccluded1 loop. Prints markdown tables.
+// Also tried (issue 13): N directions only where a 32-direction screen finds the hemisphere partly
+// blocked, the tilted-plane formula elsewhere.
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
 #include <filesystem>
 #include <limits>
@@ -13,6 +16,7 @@
 
 #include "engine/geometry/mannequin.hpp"
 #include "engine/visibility/embree_scene.hpp"
+#include "engine/visibility/ray_origins.hpp"
 #include "engine/visibility/view_factor_cache.hpp"
 #include "engine/visibility/view_factors.hpp"
 
@@ -50,34 +54,61 @@ double best_time(int repeats, F&& f) {
   return best;
 }
 
+// A kScreen-direction pass finds the vertices whose hemisphere is partly blocked; only they get N
+// directions. An unblocked vertex sees sky and ground as an unobstructed tilted plane: exactly
+// (1 + cos b)/2 and (1 - cos b)/2, no sampling noise. The risk is a small occluder the screen misses.
+constexpr int kScreen = 32;
+visibility::ViewFactors screened_view_factors(RTCScene scene, const geometry::Mesh& mesh, int n,
+                                              const std::vector<geometry::Vec3f>& origins, int threads) {
+  visibility::ViewFactors vf = visibility::compute_view_factors(scene, mesh, kScreen, origins, threads);
+  std::vector<std::uint8_t> blocked(mesh.vertex_count(), 0);
+  for (std::size_t i = 0; i < mesh.vertex_count(); ++i) {
+    if (vf.f_sky[i] + vf.f_gnd[i] < 1.0f) {
+      blocked[i] = 1;
+    } else {
+      vf.f_sky[i] = float((1 + mesh.normals[i][2]) / 2);
+      vf.f_gnd[i] = 1.0f - vf.f_sky[i];
+    }
+  }
+  const visibility::ViewFactors full = visibility::compute_view_factors(scene, mesh, n, origins, threads, &blocked);
+  for (std::size_t i = 0; i < mesh.vertex_count(); ++i)
+    if (blocked[i]) vf.f_sky[i] = full.f_sky[i], vf.f_gnd[i] = full.f_gnd[i];
+  return vf;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
   // The reference is cached on disk: the first argument that is not a --flag names the directory.
-  std::string cache_dir = "build/bench/vf-cache";
-  for (int i = 1; i < argc; ++i)
-    if (std::string(argv[i]).rfind("--", 0) != 0) cache_dir = argv[i];
+  // --posture NAME measures another posture (sitting: skin surfaces that nearly touch).
+  std::string cache_dir = "build/bench/vf-cache", posture = "standing";
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    if (a == "--posture" && i + 1 < argc) posture = argv[++i];
+    else if (a.rfind("--", 0) != 0) cache_dir = a;
+  }
   const int threads = 2;
   geometry::MannequinOptions mo;
   mo.target_vertices = 20000;
+  mo.posture = geometry::parse_posture(posture).value();
   const geometry::Mesh mesh = geometry::make_mannequin(mo).value();
   auto device = visibility::EmbreeDevice::create(threads).value();
   std::vector<const geometry::Mesh*> meshes{&mesh};
   auto scene = visibility::RayScene::build(device, meshes).value();
-  const double offset = visibility::ray_offset_m(mesh);
-  std::printf("Standing mannequin: %zu vertices, %zu triangles; %d threads\n\n", mesh.vertex_count(), mesh.triangles.size(),
-              threads);
+  const auto origins = visibility::ray_origins(mesh);
+  std::printf("Mannequin, %s: %zu vertices, %zu triangles; %d threads\n\n", posture.c_str(), mesh.vertex_count(),
+              mesh.triangles.size(), threads);
 
   // Reference: 65,536 directions per vertex, cached on disk (it takes minutes).
   const int kReference = 65536;
-  const auto key = visibility::view_factor_key(mesh, {}, kReference, offset);
+  const auto key = visibility::view_factor_key(mesh, {}, kReference);
   visibility::ViewFactors ref;
   if (auto cached = visibility::load_cached_view_factors(cache_dir, key, mesh.vertex_count())) {
     ref = std::move(*cached);
     std::printf("reference: %d directions (from cache)\n\n", kReference);
   } else {
     const auto t0 = Clock::now();
-    ref = visibility::compute_view_factors(scene->get(), mesh, kReference, offset, threads);
+    ref = visibility::compute_view_factors(scene->get(), mesh, kReference, origins, threads);
     std::printf("reference: %d directions in %.1f s\n\n", kReference, seconds_since(t0));
     (void)visibility::store_cached_view_factors(cache_dir, key, ref);
   }
@@ -87,11 +118,18 @@ int main(int argc, char** argv) {
   for (int n = 16; n <= 4096; n *= 2) {
     visibility::ViewFactors qmc, grid;
     const int repeats = n <= 512 ? 3 : 1;
-    const double tq = best_time(repeats, [&] { qmc = visibility::compute_view_factors(scene->get(), mesh, n, offset, threads); });
+    const double tq = best_time(repeats, [&] { qmc = visibility::compute_view_factors(scene->get(), mesh, n, origins, threads); });
     const Errors eq = errors(qmc, ref);
     std::printf("| %d | Sobol+Owen, cosine | %d | %.3f | %.4f | %.4f | %.4f | %.4f |\n", n, n, tq, eq.rms_sky, eq.max_sky,
                 eq.rms_gnd, eq.max_gnd);
-    const double tg = best_time(repeats, [&] { grid = visibility::compute_view_factors_grid(scene->get(), mesh, n, offset, threads); });
+    if (n > kScreen) {
+      visibility::ViewFactors screened;
+      const double ts = best_time(repeats, [&] { screened = screened_view_factors(scene->get(), mesh, n, origins, threads); });
+      const Errors es = errors(screened, ref);
+      std::printf("| %d | screen %d, then Sobol+Owen where blocked | %d-%d | %.3f | %.4f | %.4f | %.4f | %.4f |\n", n, kScreen,
+                  kScreen, kScreen + n, ts, es.rms_sky, es.max_sky, es.rms_gnd, es.max_gnd);
+    }
+    const double tg = best_time(repeats, [&] { grid = visibility::compute_view_factors_grid(scene->get(), mesh, n, origins, threads); });
     const Errors eg = errors(grid, ref);
     std::printf("| %d | paper grid (barycentres) | ~%d | %.3f | %.4f | %.4f | %.4f | %.4f |\n", n, n, tg, eg.rms_sky, eg.max_sky,
                 eg.rms_gnd, eg.max_gnd);
@@ -103,13 +141,13 @@ int main(int argc, char** argv) {
   const Vec3 s{std::sin(z) * std::sin(a), std::sin(z) * std::cos(a), std::cos(z)};
   std::vector<float> vis;
   std::size_t rays = 0;
-  const double td = best_time(50, [&] { rays = visibility::direct_visibility(scene->get(), mesh, s, offset, 1, nullptr, true, vis); });
+  const double td = best_time(50, [&] { rays = visibility::direct_visibility(scene->get(), mesh, s, origins, 1, nullptr, true, vis); });
   // The same rays through a plain rtcOccluded1 loop.
   std::vector<RTCRay> plain;
   for (std::size_t i = 0; i < mesh.vertex_count(); ++i) {
     const Vec3 nrm(mesh.normals[i]);
     if (dot(nrm, s) <= 0) continue;
-    const Vec3 o = Vec3(mesh.positions_m[i]) + nrm * offset;
+    const Vec3 o(origins[i]);
     RTCRay r{};
     r.org_x = float(o.x), r.org_y = float(o.y), r.org_z = float(o.z);
     r.dir_x = float(s.x), r.dir_y = float(s.y), r.dir_z = float(s.z);
