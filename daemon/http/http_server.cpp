@@ -102,9 +102,10 @@ HttpServer::HttpServer(ServerOptions options, daemon::SnapshotBox& snapshots, Ev
 
 HttpServer::~HttpServer() { stop(); }
 
-void HttpServer::configure() {
-  auto& svr = impl_->server;
-  ApiState* state = &impl_->api;
+void HttpServer::configure() { configure_server(impl_->server, impl_->api); }
+
+void configure_server(httplib::Server& svr, ApiState& api_state) {
+  ApiState* state = &api_state;
   const std::size_t threads = static_cast<std::size_t>(state->options.http.threads + state->options.max_event_streams);
   svr.new_task_queue = [threads] { return new BoundedPool(threads, 4 * threads); };
   svr.set_read_timeout(5, 0);

@@ -36,6 +36,13 @@ struct ServerOptions {
   int max_range_days = 400;
 };
 
+struct ApiState;
+
+// Everything the server answers with (pool, timeouts, limits, the token check, error answers,
+// the API, /metrics, static files) set up on `svr`: HttpServer's own, and the HTTP fuzz target's
+// (tests/fuzz), which feeds request bytes to process_request with no socket.
+void configure_server(httplib::Server& svr, ApiState& state);
+
 class HttpServer {
  public:
   HttpServer(ServerOptions options, daemon::SnapshotBox& snapshots, EventBroker& events, MapRenderer renderer);
