@@ -7,9 +7,49 @@
 #pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
 #include <date/date.h>
 
+#include <optional>
 #include <sstream>
 
 namespace uvdose {
+namespace {
+
+// date 3.0.1's %T and %S read the seconds into an uninitialised long double and round it even
+// when reading failed ("2024-06-21T12:000", or "12:30+01:00" tried with %T: undefined behaviour,
+// found by tests/fuzz). So only text of the ISO 8601 shape reaches date::parse, and only with the
+// formats of its shape: YYYY-MM-DDTHH:MM[:SS[.digits]], then, unless it ended with Z, an offset
+// +HH, +HHMM or +HH:MM. Returns whether it has seconds (%T) or not (%R); date::parse still checks
+// the values.
+std::optional<bool> iso8601_shape(std::string_view s) {
+  auto digits = [&](std::size_t at, std::size_t n) {
+    if (at + n > s.size()) return false;
+    for (std::size_t i = at; i < at + n; ++i)
+      if (s[i] < '0' || s[i] > '9') return false;
+    return true;
+  };
+  if (s.size() < 16 || !digits(0, 4) || s[4] != '-' || !digits(5, 2) || s[7] != '-' || !digits(8, 2) || s[10] != 'T' ||
+      !digits(11, 2) || s[13] != ':' || !digits(14, 2))
+    return std::nullopt;
+  std::size_t at = 16;
+  const bool seconds = at < s.size() && s[at] == ':';
+  if (seconds) {
+    if (!digits(at + 1, 2)) return std::nullopt;
+    at += 3;
+    if (at < s.size() && s[at] == '.') {
+      const std::size_t first = ++at;
+      while (digits(at, 1)) ++at;
+      if (at == first) return std::nullopt;
+    }
+  }
+  if (at == s.size()) return seconds;
+  if (s[at] != '+' && s[at] != '-') return std::nullopt;
+  const std::size_t n = s.size() - at - 1;
+  if ((n == 2 && digits(at + 1, 2)) || (n == 4 && digits(at + 1, 4)) ||
+      (n == 5 && digits(at + 1, 2) && s[at + 3] == ':' && digits(at + 4, 2)))
+    return seconds;
+  return std::nullopt;
+}
+
+}  // namespace
 
 Result<ParsedInstant> parse_iso8601(std::string_view text) {
   std::string s(text);
@@ -19,6 +59,13 @@ Result<ParsedInstant> parse_iso8601(std::string_view text) {
   bool zulu = !s.empty() && (s.back() == 'Z' || s.back() == 'z');
   if (zulu) s.pop_back();
 
+  auto invalid = [&] {
+    return make_error("invalid ISO 8601 time '" + std::string(text) +
+                      "' (expected e.g. 2003-10-17T12:30:30-07:00 or 2003-10-17T19:30:30Z)");
+  };
+  const std::optional<bool> has_seconds = iso8601_shape(s);
+  if (!has_seconds) return invalid();
+
   for (const char* fmt : {"%FT%T%Ez", "%FT%T%z", "%FT%R%Ez", "%FT%R%z", "%FT%T", "%FT%R"}) {
     std::istringstream in(s);
     date::sys_time<std::chrono::milliseconds> local_as_sys;
@@ -26,6 +73,7 @@ Result<ParsedInstant> parse_iso8601(std::string_view text) {
     std::string fmt_str(fmt);
     bool has_offset_field = fmt_str.find('z') != std::string::npos;
     if (has_offset_field == zulu) continue;  // Z and a numeric offset exclude each other
+    if ((fmt_str.find("%T") != std::string::npos) != *has_seconds) continue;
     if (has_offset_field)
       in >> date::parse(fmt, local_as_sys, offset);
     else
@@ -34,8 +82,7 @@ Result<ParsedInstant> parse_iso8601(std::string_view text) {
     // date::parse with %z already subtracts the offset, giving UTC.
     return ParsedInstant{local_as_sys, offset};
   }
-  return make_error("invalid ISO 8601 time '" + std::string(text) +
-                    "' (expected e.g. 2003-10-17T12:30:30-07:00 or 2003-10-17T19:30:30Z)");
+  return invalid();
 }
 
 std::string format_iso8601(UtcMillis utc, std::chrono::minutes offset) {

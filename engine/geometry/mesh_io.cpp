@@ -117,6 +117,37 @@ Status apply_zone_csv(RawMesh& raw, const std::string& path) {
   return Ok{};
 }
 
+// assimp 5.2.5 (Debian 12) reads past its buffer on PLY headers it cannot parse (a header with no
+// end_header crashed it, found by tests/fuzz; fixed upstream in assimp PR 5310), so only a header
+// of the PLY grammar's shape reaches it: "ply", then format, comment, obj_info, element and
+// property lines of printable text, then end_header, within the first 64 KiB.
+Status check_ply_header(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::string header(64 * 1024, '\0');
+  in.read(header.data(), static_cast<std::streamsize>(header.size()));
+  header.resize(static_cast<std::size_t>(in.gcount()));
+  auto refuse = [&](const std::string& why) { return make_error(path + ": not a PLY file: " + why); };
+  std::size_t at = 0;
+  for (int line_no = 1;; ++line_no) {
+    const std::size_t end = header.find('\n', at);
+    if (end == std::string::npos) return refuse("no end_header line in the first 64 KiB");
+    std::string line = header.substr(at, end - at);
+    at = end + 1;
+    if (!line.empty() && line.back() == '\r') line.pop_back();
+    for (unsigned char c : line)
+      if (c < 0x20 || c > 0x7E) return refuse("header line " + std::to_string(line_no) + " is not printable text");
+    const std::string keyword = line.substr(0, line.find(' '));
+    if (line_no == 1) {
+      if (line != "ply") return refuse("the first line is not 'ply'");
+    } else if (keyword == "end_header") {
+      return Ok{};
+    } else if (keyword != "format" && keyword != "comment" && keyword != "obj_info" && keyword != "element" &&
+               keyword != "property") {
+      return refuse("header line " + std::to_string(line_no) + " starts with '" + keyword + "'");
+    }
+  }
+}
+
 }  // namespace
 
 Result<LengthUnit> parse_length_unit(const std::string& text) {
@@ -151,6 +182,8 @@ Result<Mesh> load_mesh(const std::string& path, const MeshLoadOptions& options) 
   if (!std::filesystem::exists(path)) return make_error(path + ": no such file");
   if (!options.zone_csv_path.empty() && ext != ".ply")
     return make_error(path + ": a zone CSV needs a PLY file (OBJ zones come from groups or materials)");
+  if (ext == ".ply")
+    if (auto s = check_ply_header(path); !s) return s.error();
   Assimp::Importer importer;
   // No JoinIdenticalVertices: it would reorder PLY vertices (the zone CSV's indices); finish_mesh merges.
   const aiScene* scene = importer.ReadFile(path, aiProcess_Triangulate);

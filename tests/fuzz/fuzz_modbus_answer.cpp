@@ -135,7 +135,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   ModbusInstrumentConfig config;
   config.common.name = "fuzzed";
   config.unit_id = 1;
-  config.max_registers_per_request = 1 + (data[2] & 0x7F) % kMaxRegistersPerRead;
+  config.max_registers_per_request = 4 + (data[2] & 0x7F) % (kMaxRegistersPerRead - 3);  // the config's range
   config.max_gap_registers = data[2] >> 7 ? 8 : 0;
   for (int i = 0; i < n_channels; ++i, at += 3) config.channels.push_back(channel_from(data + at, i));
   if (temperature) {
