@@ -49,5 +49,19 @@ TEST(Time, ParsesExactlyACalendarDay) {
   EXPECT_FALSE(parse_iso_day(""));
 }
 
+// Found by tests/fuzz/fuzz_expose_csv: date::parse rounded an unread seconds field (UB) when %T
+// failed part-way; only ISO 8601-shaped text reaches it now, with the formats of its shape.
+TEST(Time, MinutesWithoutSecondsAndMalformedTimesOfDay) {
+  auto a = parse_iso8601("2024-06-21T12:00+01:00");
+  ASSERT_TRUE(a) << a.message();
+  EXPECT_EQ(format_iso8601(a->utc), "2024-06-21T11:00:00Z");
+  auto b = parse_iso8601("2024-06-21T12:00:00+01");
+  ASSERT_TRUE(b) << b.message();
+  EXPECT_EQ(b->utc, a->utc);
+  for (const char* bad : {"2024-06-21T12:000time", "2024-06-21T12:00:0Z", "2024-06-21T12:00:00.Z", "2024-6-21T12:00Z",
+                          "2024-06-21T12:00:nanZ", "2024-06-21T12:00+1"})
+    EXPECT_FALSE(parse_iso8601(bad)) << bad;
+}
+
 }  // namespace
 }  // namespace uvdose

@@ -123,6 +123,22 @@ TEST_F(MeshIo, ErrorsNameTheFileAndTheFault) {
   EXPECT_NE(bad_obj.message().find("bad.obj"), std::string::npos);
 }
 
+// Found by tests/fuzz/fuzz_mesh_io: assimp 5.2.5 read past its buffer (a segfault) on a binary PLY
+// header without end_header; load_mesh now refuses a header of the wrong shape before assimp.
+TEST_F(MeshIo, MalformedPlyHeadersAreRefusedBeforeAssimp) {
+  const std::string vertices(48, '\0');
+  const auto no_end = write("no_end.ply", "ply\nformat binary_little_endian 1.0\nelement vertex 4\nproperty float x\n"
+                                          "property float y\nproperty float z\nelement" + vertices);
+  auto r = load_mesh(no_end);
+  ASSERT_FALSE(r);
+  EXPECT_NE(r.message().find(no_end), std::string::npos);
+  EXPECT_NE(r.message().find("end_header"), std::string::npos);
+  auto junk = load_mesh(write("junk.ply", "ply\nformat ascii 1.0\nprope{ty float z\nend_header\n"));
+  ASSERT_FALSE(junk);
+  EXPECT_NE(junk.message().find("header line 3"), std::string::npos);
+  EXPECT_FALSE(load_mesh(write("magic.ply", "plyx\nend_header\n")));
+}
+
 TEST_F(MeshIo, PlyRoundTripWithSidecarZonesBinaryAndAscii) {
   Mesh m = testing::icosphere(2, 1.0, {0, 0, 2});
   m.zone_names = {"north", "south"};
