@@ -185,8 +185,28 @@ Result<Mesh> load_mesh(const std::string& path, const MeshLoadOptions& options) 
   if (ext == ".ply")
     if (auto s = check_ply_header(path); !s) return s.error();
   Assimp::Importer importer;
+  const aiScene* scene = importer.ReadFile(path, 0);
+  if (!scene || !scene->mRootNode) return make_error(path + ": " + importer.GetErrorString());
+  // assimp 5.2.5's Triangulate trusts the faces its loaders built from malformed files (found by
+  // tests/fuzz): it aborts the process (ai_assert) when a mesh announces polygons that none of its
+  // faces has, and reads past the vertices for an index beyond them. Such files are refused
+  // before post-processing.
+  for (unsigned k = 0; k < scene->mNumMeshes; ++k) {
+    const aiMesh* m = scene->mMeshes[k];
+    bool polygon = false;
+    for (unsigned f = 0; f < m->mNumFaces; ++f) {
+      const aiFace& face = m->mFaces[f];
+      polygon = polygon || face.mNumIndices > 3;
+      for (unsigned i = 0; i < face.mNumIndices; ++i)
+        if (face.mIndices == nullptr || face.mIndices[i] >= m->mNumVertices)
+          return make_error(path + ": face " + std::to_string(f) + ": a vertex index is out of range (" +
+                            std::to_string(m->mNumVertices) + " vertices)");
+    }
+    if ((m->mPrimitiveTypes & aiPrimitiveType_POLYGON) && !polygon)
+      return make_error(path + ": malformed face list (polygons announced, none found)");
+  }
   // No JoinIdenticalVertices: it would reorder PLY vertices (the zone CSV's indices); finish_mesh merges.
-  const aiScene* scene = importer.ReadFile(path, aiProcess_Triangulate);
+  scene = importer.ApplyPostProcessing(aiProcess_Triangulate);
   if (!scene || !scene->mRootNode) return make_error(path + ": " + importer.GetErrorString());
 
   Collector col{scene, options, {}, {}, 0};
