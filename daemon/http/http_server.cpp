@@ -7,7 +7,9 @@
 
 #include <unistd.h>
 
+#include <chrono>
 #include <filesystem>
+#include <thread>
 
 #include "daemon/http/api_json.hpp"
 #include "daemon/http/api_routes.hpp"
@@ -140,6 +142,13 @@ Status HttpServer::start() {
     port_ = impl_->api.options.http.port;
   }
   thread_ = std::thread([this] { impl_->server.listen_after_bind(); });
+  // httplib's stop() does nothing until the listen loop has started (is_running): a stop that
+  // came first (uvdosed with an --until already reached) left the thread in accept() for good.
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(10);
+  while (!impl_->server.is_running()) {
+    if (std::chrono::steady_clock::now() > deadline) return make_error("http: the listener did not start");
+    std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  }
   return Ok{};
 }
 
