@@ -21,6 +21,7 @@ add_library(uvdose_daemon STATIC
   loop/instrument_poller.cpp
   loop/minute_loop.cpp
   loop/recovery.cpp
+  loop/storage.cpp
   loop/snapshot.cpp
   http/api_json.cpp
   http/api_routes.cpp

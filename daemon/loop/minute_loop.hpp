@@ -1,7 +1,8 @@
 // The minute loop of uvdosed (DESIGN.md section 1): for each UTC minute, the instruments' samples
 // and their mean, then the minute pipeline (engine/pipeline: sun, components, every profile's
 // dose), one SQLite transaction, a new snapshot for readers, then alerts. One thread owns it and
-// every database write. Recovery (gaps, replay, backfill) is in recovery.cpp, the snapshot in snapshot.cpp.
+// every database write. Recovery (gaps, replay, backfill) is in recovery.cpp, the snapshot in snapshot.cpp,
+// storage (journal, spill, a lost database file) in storage.cpp.
 #pragma once
 
 #include <deque>
@@ -18,6 +19,7 @@
 #include "daemon/loop/clock_wait.hpp"
 #include "daemon/loop/instrument_poller.hpp"
 #include "daemon/loop/snapshot.hpp"
+#include "daemon/store/minute_journal.hpp"
 #include "daemon/store/store.hpp"
 #include "engine/dose/accumulator.hpp"
 #include "engine/exposure/profile_exposure.hpp"
@@ -98,6 +100,7 @@ class MinuteLoop {
   // content back at the path when nothing took its place.
   void recover_lost_database_file(const std::string& error);
   Status import_journals_at_start();
+  store::JournalImport import_journal_file(const std::string& file);  // logs unreadable lines
   std::size_t unsaved_minutes() const { return pending_.size() + journal_records_; }
   void publish_snapshot(const store::MinuteRow& row, double loop_s);
   void evaluate_alerts(const store::MinuteRow& row);
