@@ -28,6 +28,7 @@ add_library(uvdose_daemon STATIC
   loop/storage.cpp
   loop/snapshot.cpp
   loop/minute_row.cpp
+  loop/day_replay.cpp
   http/api_json.cpp
   http/api_routes.cpp
   http/alert_routes.cpp

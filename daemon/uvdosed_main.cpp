@@ -139,6 +139,7 @@ int run(const Options& opt) {
     http::ServerOptions so;
     so.http = config->http;
     so.database_path = config->storage.database;
+    so.bodies = *provider;
     so.static_dir = !config->http.static_dir.empty() ? config->http.static_dir
                     : std::filesystem::is_directory(UVDOSE_INSTALLED_WEB_DIR) ? UVDOSE_INSTALLED_WEB_DIR
                                                                                : UVDOSE_SOURCE_WEB_DIR;

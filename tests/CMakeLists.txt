@@ -34,6 +34,7 @@ add_executable(daemon_tests
   daemon/http/event_broker_test.cpp
   daemon/loop/minute_loop_test.cpp
   daemon/loop/instrument_poller_test.cpp
+  daemon/loop/day_replay_test.cpp
 )
 target_link_libraries(daemon_tests PRIVATE uvdose_daemon GTest::gtest_main)
 gtest_discover_tests(daemon_tests DISCOVERY_TIMEOUT 60)

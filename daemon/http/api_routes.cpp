@@ -161,7 +161,10 @@ void register_api_routes(httplib::Server& svr, ApiState& state) {
       for (const auto& c : i.channels)
         channels.push_back({{"name", c.name}, {"role", c.role}, {"unit", c.unit}, {"state", c.state},
                             {"last_ok_value", c.last_ok_value ? json(*c.last_ok_value) : json(nullptr)},
-                            {"last_ok", time_or_null(c.last_ok)}});
+                            {"last_ok", time_or_null(c.last_ok)},
+                            {"errors_total", c.errors_total},
+                            {"errors_last_hour", c.errors_last_hour},
+                            {"errors_last_day", c.errors_last_day}});
       instruments.push_back({{"name", i.name},
                              {"up", i.up},
                              {"last_ok", time_or_null(i.last_ok)},

@@ -1,13 +1,14 @@
-// The 3D viewer's resources: a profile's body in the posture of this minute (positions, triangles,
-// the zone of each vertex), and today's dose of each vertex with the colour scales and the ambient
-// horizontal dose of the profile's day. Both are serialised once and cached: the mesh while the
-// posture lasts, the doses for the minute they show.
+// The 3D viewer's resources: a profile's body in the posture of a minute (positions, triangles,
+// the zone of each vertex), and the dose of each vertex with the colour scales and the ambient
+// horizontal dose of the profile's day: live (the last minute), or at any stored minute
+// (?minute=), replayed from the archive through the minute pipeline (DayReplay).
 #include <date/date.h>
 #include <date/tz.h>
 #include <httplib.h>
 #include <nlohmann/json.hpp>
 #include <spdlog/spdlog.h>
 
+#include <chrono>
 #include <cmath>
 #include <map>
 #include <memory>
@@ -16,6 +17,8 @@
 #include "common/time.hpp"
 #include "daemon/http/api_json.hpp"
 #include "daemon/http/api_routes.hpp"
+#include "daemon/loop/day_replay.hpp"
+#include "engine/render/colormap.hpp"  // default_scale_max
 
 namespace uvdose::http {
 namespace {
@@ -26,16 +29,15 @@ using json = nlohmann::json;
 // dose resolution can show, and keep a 13k-vertex body under a megabyte.
 double round_to(double v, double step) { return std::isfinite(v) ? std::round(v / step) * step : 0.0; }
 
-std::string mesh_document(const daemon::ProfileSnapshot& p) {
-  const geometry::Mesh& m = *p.posed_mesh;
+std::string mesh_document(const std::string& profile, const std::string& posture, const geometry::Mesh& m) {
   json positions = json::array(), triangles = json::array(), zone_of = json::array();
   for (const auto& v : m.positions_m)
     for (float c : v) positions.push_back(round_to(c, 1e-4));
   for (const auto& t : m.triangles)
     for (auto i : t) triangles.push_back(i);
   for (auto z : m.vertex_zone) zone_of.push_back(z);
-  return json_text(json{{"profile", p.name},
-                        {"posture", p.posture},
+  return json_text(json{{"profile", profile},
+                        {"posture", posture},
                         {"frame", "metres, z up, the body facing +y"},
                         {"vertex_count", m.vertex_count()},
                         {"triangle_count", m.triangles.size()},
@@ -68,18 +70,159 @@ std::optional<double> horizontal_dose_jm2(store::Store& db, const std::string& l
   }
 }
 
+// A profile's replay engine, made for one configuration of the profile (a reload makes another).
+struct ReplayEngine {
+  std::shared_ptr<const profile::Profile> definition;
+  std::unique_ptr<daemon::DayReplay> replay;
+};
+
 struct BodyCache {
   std::mutex mutex;
-  // profile -> (the mesh it was made of, its document): a new posture is a new mesh pointer.
-  std::map<std::string, std::pair<std::shared_ptr<const geometry::Mesh>, std::shared_ptr<const std::string>>> meshes;
+  // (profile, posture) -> (the mesh it was made of, its document): the loop's and the replays'
+  // bodies come from one provider, so one posture is one mesh pointer.
+  std::map<std::pair<std::string, std::string>,
+           std::pair<std::shared_ptr<const geometry::Mesh>, std::shared_ptr<const std::string>>> meshes;
   // profile -> (minute, document)
   std::map<std::string, std::pair<std::int64_t, std::shared_ptr<const std::string>>> doses;
+
+  // Replays are the expensive thing here (a stored day can be up to 1,440 minutes of the
+  // pipeline): one runs at a time in the whole server, and a request that cannot start one
+  // within kReplayWaitS is told to come back (503) rather than holding an HTTP thread.
+  static constexpr int kReplayWaitS = 3;
+  std::timed_mutex replay_mutex;                  // guards `engines` and every use of them
+  std::map<std::string, ReplayEngine> engines;    // by profile: one per configured profile at most
 };
+
+// `?minute=` as a UTC minute start, or a 400 naming what is wrong.
+std::optional<std::int64_t> asked_minute(const httplib::Request& req, httplib::Response& res) {
+  const std::string text = req.get_param_value("minute");
+  auto parsed = parse_iso8601(text);
+  if (!parsed) {
+    problem(res, 400, "Bad minute", "minute '" + text + "': " + parsed.message() + " (expected ISO 8601, e.g. 2024-06-21T12:30Z)",
+            req.path);
+    return std::nullopt;
+  }
+  const auto s = std::chrono::floor<std::chrono::minutes>(parsed->utc).time_since_epoch();
+  return std::chrono::duration_cast<std::chrono::seconds>(s).count();
+}
+
+// The profile's replay advanced to the end of `minute_utc_s` (the caller holds replay_mutex).
+// Empty after answering the error.
+daemon::DayReplay* replay_at(BodyCache& cache, ApiState& api, const daemon::ProfileSnapshot& p, std::int64_t minute_utc_s,
+                             daemon::ReplayPoint& point, std::string_view path, httplib::Response& res) {
+  if (!api.options.bodies || !p.definition) {
+    problem(res, 503, "Replay unavailable", "this server was started without the profiles' bodies", std::string(path));
+    return nullptr;
+  }
+  const double step = api.snapshots.load()->direct_table_step_deg;
+  auto& engine = cache.engines[p.name];
+  if (engine.definition != p.definition || !engine.replay) {
+    auto made = daemon::DayReplay::create(*p.definition, api.options.bodies, step);
+    if (!made) {
+      problem(res, 500, "Replay failed", "profile " + p.name + ": " + made.message(), std::string(path));
+      return nullptr;
+    }
+    engine = {p.definition, std::move(*made)};
+  }
+  auto db = api.reader(res);
+  if (!db) return nullptr;
+  const auto day = p.definition->local_day(std::chrono::sys_seconds(std::chrono::seconds(minute_utc_s)));
+  point = engine.replay->advance_to(*db, day, minute_utc_s + 60);
+  return engine.replay.get();
+}
+
+// Holds the replay lock for a handler, or answers 503 with Retry-After.
+std::unique_lock<std::timed_mutex> replay_lock(BodyCache& cache, const std::string& path, httplib::Response& res) {
+  std::unique_lock lock(cache.replay_mutex, std::chrono::seconds(BodyCache::kReplayWaitS));
+  if (!lock) {
+    res.set_header("Retry-After", "2");
+    problem(res, 503, "Replay busy", "another replay of a stored day is running; try again", path);
+  }
+  return lock;
+}
+
+// A minute to replay must be processed already: asking for the future would store a replay
+// position past minutes that are still to come.
+bool minute_is_past(const daemon::Snapshot& s, std::int64_t minute_utc_s, const std::string& path, httplib::Response& res) {
+  if (s.minute && minute_utc_s <= s.minute->minute_utc_s) return true;
+  problem(res, 400, "Minute not processed yet",
+          "minute " + iso(minute_utc_s) + " is after the last minute processed (" +
+              (s.minute ? iso(s.minute->minute_utc_s) : std::string("none yet")) + ")",
+          path);
+  return false;
+}
+
+// The mesh is held with its document, so its address cannot be reused by another body.
+std::shared_ptr<const std::string> cached_mesh_document(BodyCache& cache, const std::string& profile,
+                                                        const std::string& posture,
+                                                        const std::shared_ptr<const geometry::Mesh>& mesh) {
+  const auto key = std::make_pair(profile, posture);
+  {
+    std::lock_guard lock(cache.mutex);
+    auto it = cache.meshes.find(key);
+    if (it != cache.meshes.end() && it->second.first == mesh) return it->second.second;
+  }
+  auto text = std::make_shared<const std::string>(mesh_document(profile, posture, *mesh));
+  std::lock_guard lock(cache.mutex);
+  cache.meshes[key] = {mesh, text};
+  return text;
+}
 
 const daemon::ProfileSnapshot* find_profile(const daemon::Snapshot& s, const std::string& name) {
   for (const auto& p : s.profiles)
     if (p.name == name) return &p;
   return nullptr;
+}
+
+// /vertex-doses?minute=: the day's doses through that stored minute, replayed, with each zone's
+// split for the viewer's hover. The colour scale of the profile's current day is the live one
+// (doses only grow, so it bounds every earlier minute and the slider's colours stay comparable);
+// an earlier day gets its own, from the replayed doses.
+void replayed_doses(BodyCache& cache, ApiState& api, const daemon::Snapshot& s, const daemon::ProfileSnapshot& p,
+                    const httplib::Request& req, httplib::Response& res) {
+  const auto minute = asked_minute(req, res);
+  if (!minute || !minute_is_past(s, *minute, req.path, res)) return;
+  auto lock = replay_lock(cache, req.path, res);
+  if (!lock) return;
+  daemon::ReplayPoint point;
+  const auto* replay = replay_at(cache, api, p, *minute, point, req.path, res);
+  if (!replay) return;
+  const dose::DoseAccumulator& doses = replay->doses();
+  const std::string local_day = pipeline::day_text(*replay->day());
+  std::vector<double> vertex_total(doses.vertex_count());
+  for (std::size_t v = 0; v < vertex_total.size(); ++v) vertex_total[v] = doses.vertex_doses(v).total_jm2();
+  json totals = json::array(), zones = json::array();
+  for (double v : vertex_total) totals.push_back(round_to(v, 0.01));
+  for (const auto& z : doses.all_zone_doses()) {
+    const double total = z.mean.total_jm2();
+    zones.push_back({{"zone", z.zone},
+                     {"direct_jm2", z.mean.direct_jm2},
+                     {"diffuse_jm2", z.mean.diffuse_jm2},
+                     {"reflected_jm2", z.mean.reflected_jm2},
+                     {"total_jm2", total},
+                     {"sed", dose::jm2_to_sed(total)},
+                     {"percent_med", dose::percent_of_med(total, p.skin_type)}});
+  }
+  const double scale = local_day == p.local_day ? p.map_scale_max_jm2
+                                                : std::max(render::default_scale_max(vertex_total), p.med_jm2);
+  std::optional<double> horizontal;
+  if (auto db = store::Store::open_read_only(api.options.database_path))
+    horizontal = horizontal_dose_jm2(*db, local_day, p.timezone, point.until_utc_s);
+  res.set_header("Cache-Control", "no-cache");
+  res.set_content(json_text(json{{"profile", p.name},
+                                 {"minute", iso(*minute)},
+                                 {"local_day", local_day},
+                                 {"posture", point.period ? p.definition->periods[*point.period].name : "reference"},
+                                 {"replayed", true},
+                                 {"minutes_added", point.minutes_added},
+                                 {"minutes_replayed", point.minutes_replayed},
+                                 {"last_stored_minute", point.last_minute_utc_s ? json(iso(*point.last_minute_utc_s)) : json(nullptr)},
+                                 {"scale_max_jm2", scale},
+                                 {"shared_scale_max_jm2", shared_scale_max_jm2(s)},
+                                 {"horizontal_dose_jm2", horizontal ? json(*horizontal) : json(nullptr)},
+                                 {"zones", zones},
+                                 {"total_jm2", totals}}),
+                  "application/json");
 }
 
 }  // namespace
@@ -93,21 +236,30 @@ void register_body_routes(httplib::Server& svr, ApiState& state) {
     const std::string name = req.matches[1];
     const auto* p = find_profile(*s, name);
     if (!p) return problem(res, 404, "Unknown profile", "no profile named '" + name + "'", req.path);
-    if (!p->posed_mesh) return problem(res, 503, "No body yet", "the first minute has not been processed", req.path);
-    std::shared_ptr<const std::string> text;
-    {
-      std::lock_guard lock(cache->mutex);
-      auto it = cache->meshes.find(name);
-      if (it != cache->meshes.end() && it->second.first == p->posed_mesh) text = it->second.second;
+    std::shared_ptr<const geometry::Mesh> mesh = p->posed_mesh;
+    std::string posture = p->posture;
+    if (req.has_param("minute")) {
+      // The main posture of the period in force at that minute (the reference posture indoors).
+      const auto minute = asked_minute(req, res);
+      if (!minute || !minute_is_past(*s, *minute, req.path, res)) return;
+      auto lock = replay_lock(*cache, req.path, res);
+      if (!lock) return;
+      daemon::ReplayPoint point;
+      auto* replay = replay_at(*cache, *api, *p, *minute, point, req.path, res);
+      if (!replay) return;
+      if (point.period) {
+        auto body = replay->exposure().main_body_of_period(*point.period);
+        mesh = std::shared_ptr<const geometry::Mesh>(body, &body->mesh());
+        posture = p->definition->periods[*point.period].name;
+      } else {
+        mesh = p->mesh;
+        posture = "reference";
+      }
     }
-    if (!text) {
-      text = std::make_shared<const std::string>(mesh_document(*p));
-      std::lock_guard lock(cache->mutex);
-      cache->meshes[name] = {p->posed_mesh, text};
-    }
+    if (!mesh) return problem(res, 503, "No body yet", "the first minute has not been processed", req.path);
     res.set_header("Cache-Control", "no-cache");
-    res.set_header("X-Posture", p->posture);
-    res.set_content(*text, "application/json");
+    res.set_header("X-Posture", posture);
+    res.set_content(*cached_mesh_document(*cache, name, posture, mesh), "application/json");
   });
 
   svr.Get(R"(/api/v1/profiles/([^/]+)/vertex-doses)", [api, cache](const httplib::Request& req, httplib::Response& res) {
@@ -117,6 +269,7 @@ void register_body_routes(httplib::Server& svr, ApiState& state) {
     if (!p) return problem(res, 404, "Unknown profile", "no profile named '" + name + "'", req.path);
     if (!s->minute || !p->vertex_total_jm2)
       return problem(res, 503, "No doses yet", "the first minute has not been processed", req.path);
+    if (req.has_param("minute")) return replayed_doses(*cache, *api, *s, *p, req, res);
     const std::int64_t minute = s->minute->minute_utc_s;
     {
       std::lock_guard lock(cache->mutex);
@@ -133,6 +286,7 @@ void register_body_routes(httplib::Server& svr, ApiState& state) {
         {"minute", iso(minute)},
         {"local_day", p->local_day},
         {"posture", p->posture},
+        {"replayed", false},
         {"scale_max_jm2", p->map_scale_max_jm2},
         {"shared_scale_max_jm2", shared_scale_max_jm2(*s)},
         {"horizontal_dose_jm2", horizontal ? json(*horizontal) : json(nullptr)},

@@ -14,6 +14,7 @@
 #include "daemon/http/guarded_server.hpp"  // RequestLimits
 #include "daemon/http/metrics_text.hpp"  // metrics_text
 #include "daemon/loop/snapshot.hpp"
+#include "engine/exposure/profile_exposure.hpp"  // BodyProvider
 
 namespace httplib {
 class Server;
@@ -44,6 +45,9 @@ struct ServerOptions {
   int max_range_days = 400;
   int max_concurrent_exports = 2;  // beyond this, /api/v1/export.csv answers 503
   RequestLimits limits;            // per request: head lines, bytes and time; body bytes
+  // The loop's body provider: replays of stored minutes (/vertex-doses?minute=) pose the very
+  // bodies the loop uses. Empty: those requests answer 503.
+  exposure::BodyProvider bodies;
 };
 
 struct ApiState;

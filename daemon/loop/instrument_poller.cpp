@@ -55,7 +55,7 @@ void InstrumentPoller::count_errors(const drivers::Reading& reading) {
   for (const auto& ch : reading.channels) {
     if (ch.status == drivers::ChannelStatus::ok) continue;
     if (error_minutes_.empty() || error_minutes_.back().first != minute_s) error_minutes_.push_back({minute_s, {}});
-    ++error_minutes_.back().second[std::string(drivers::to_string(ch.status))];
+    ++error_minutes_.back().second[{ch.name, std::string(drivers::to_string(ch.status))}];
   }
   while (!error_minutes_.empty() && error_minutes_.front().first <= minute_s - 86400) error_minutes_.pop_front();
 }
@@ -108,7 +108,9 @@ void InstrumentPoller::run(UtcMillis slot) {
           it->last_ok_value = ch.value;
           it->last_ok = reading.time;
         } else {
-          ++health_.errors_total[std::string(drivers::to_string(ch.status))];
+          const std::string kind(drivers::to_string(ch.status));
+          ++health_.errors_total[kind];
+          ++it->errors_total[kind];
         }
       }
       count_errors(reading);
@@ -154,11 +156,19 @@ InstrumentHealth InstrumentPoller::health() const {
   // "Now" is the instrument's clock: the last and the other windows end at the same minute.
   const std::int64_t now_s =
       std::chrono::floor<std::chrono::minutes>(clock_.now()).time_since_epoch() / std::chrono::seconds(1);
+  std::map<std::string, ChannelHealth*> by_name;
+  for (auto& c : h.channels) by_name[c.name] = &c;
   for (const auto& [minute_s, counts] : error_minutes_) {
     if (minute_s <= now_s - 86400) continue;
-    for (const auto& [kind, n] : counts) {
+    const bool last_hour = minute_s > now_s - 3600;
+    for (const auto& [key, n] : counts) {
+      const auto& [channel, kind] = key;
+      ChannelHealth* c = by_name.count(channel) ? by_name[channel] : nullptr;
       h.errors_last_day[kind] += n;
-      if (minute_s > now_s - 3600) h.errors_last_hour[kind] += n;
+      if (c) c->errors_last_day[kind] += n;
+      if (!last_hour) continue;
+      h.errors_last_hour[kind] += n;
+      if (c) c->errors_last_hour[kind] += n;
     }
   }
   return h;

@@ -29,6 +29,9 @@ struct ChannelHealth {
   std::string state = "starting";  // drivers::ChannelStatus of the last poll ("ok", "timeout", ...)
   std::optional<double> last_ok_value;  // in `unit`, from the last poll where the channel was ok
   std::optional<UtcMillis> last_ok;
+  // This channel's faults by kind (ChannelStatus name): since start, and over the last hour and
+  // day of the instrument's clock. The instrument's own counts are their sums over its channels.
+  std::map<std::string, std::uint64_t> errors_total, errors_last_hour, errors_last_day;
 };
 
 struct InstrumentHealth {
@@ -79,8 +82,10 @@ class InstrumentPoller {
   std::deque<SlotReading> readings_;
   UtcMillis done_through_{};  // every slot starting before this is finished
   InstrumentHealth health_;  // its errors_last_* are filled by health()
-  // Faults per minute (unix seconds of the minute) by kind, for the last 24 h: 1,440 entries at most.
-  std::deque<std::pair<std::int64_t, std::map<std::string, std::uint64_t>>> error_minutes_;
+  // Faults per minute (unix seconds of the minute) by (channel, kind), for the last 24 h: 1,440
+  // entries at most, each with a few channels and kinds.
+  using ErrorCounts = std::map<std::pair<std::string, std::string>, std::uint64_t>;
+  std::deque<std::pair<std::int64_t, ErrorCounts>> error_minutes_;
   void count_errors(const drivers::Reading& reading);
   // State changes are logged (ok -> fault at warning, back to ok at info), at most one line a
   // minute per instrument: a flapping line says how many changes it did not log.

@@ -95,6 +95,7 @@ Status MinuteLoop::build_profiles(std::map<std::string, std::unique_ptr<dose::Do
     if (!pe) return make_error("profile " + ref.name + ": " + pe.message());
     ProfileRuntime rt;
     rt.ref = ref;
+    rt.definition = std::make_shared<const profile::Profile>(ref.profile);
     rt.exposure = std::make_unique<exposure::ProfileExposure>(std::move(*pe));
     rt.mesh = std::make_shared<const geometry::Mesh>(rt.exposure->reference_body().mesh());
     for (std::size_t i = 0; i < rt.exposure->period_count(); ++i) {

@@ -62,6 +62,7 @@ class MinuteLoop {
  private:
   struct ProfileRuntime {
     config::ProfileRef ref;
+    std::shared_ptr<const profile::Profile> definition;  // ref.profile, shared with snapshot readers
     std::unique_ptr<exposure::ProfileExposure> exposure;
     std::unique_ptr<dose::DoseAccumulator> accumulator;
     pipeline::ProfileLane lane;                  // points at exposure and accumulator; holds the local day

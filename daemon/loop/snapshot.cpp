@@ -23,6 +23,7 @@ void MinuteLoop::publish_snapshot(const store::MinuteRow& row, double loop_s) {
   }
   for (const auto& rule : config_.alerts)
     if (rule.until == config::AlertLifetime::acknowledged) s->sticky_alert_rules.push_back(rule.name);
+  s->direct_table_step_deg = config_.engine.direct_table_step_deg;
   s->started_at = started_at_;
   s->minute = row;
   for (auto& p : pollers_) s->instruments.push_back(p->health());
@@ -32,6 +33,7 @@ void MinuteLoop::publish_snapshot(const store::MinuteRow& row, double loop_s) {
     ps.description = rt.ref.profile.description;
     ps.local_day = rt.local_day();
     ps.timezone = rt.ref.profile.timezone;
+    ps.definition = rt.definition;
     ps.skin_type = rt.ref.profile.skin_type;
     ps.med_jm2 = dose::skin_type_med_jm2(ps.skin_type);
     ps.outdoors = rt.last_outcome.period.has_value();

@@ -15,6 +15,7 @@
 #include "daemon/loop/instrument_poller.hpp"
 #include "daemon/store/store.hpp"
 #include "engine/geometry/mesh.hpp"
+#include "engine/profile/profile.hpp"
 
 namespace uvdose::daemon {
 
@@ -47,6 +48,9 @@ struct ProfileSnapshot {
   std::shared_ptr<const geometry::Mesh> posed_mesh;
   std::string posture;           // the period whose posture posed_mesh is, or "reference"
   double map_scale_max_jm2 = 1;  // top of this profile's colour scale: its hottest vertex, at least one MED
+  // The profile as the loop runs it (one object per configuration: a reload makes a new one), so
+  // a reader can replay a stored day through the same profile (DayReplay).
+  std::shared_ptr<const profile::Profile> definition;
 };
 
 struct Snapshot {
@@ -58,6 +62,7 @@ struct Snapshot {
   double clock_speed = 1.0;    // virtual seconds per real second
   // Rules whose alerts stay active until acknowledged (config::AlertLifetime::acknowledged).
   std::vector<std::string> sticky_alert_rules;
+  double direct_table_step_deg = 0;  // the loop's ([engine]): a replay uses the same, to agree to the bit
   std::chrono::system_clock::time_point started_at;
   std::optional<store::MinuteRow> minute;  // the last minute processed
   std::vector<InstrumentHealth> instruments;

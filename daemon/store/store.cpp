@@ -338,7 +338,8 @@ Store::MinuteSummary Store::summarise_minutes(std::int64_t from_utc_s, std::int6
   // The primary key's range: a day reads its 1,440 rows at most.
   auto s = db_.prepare(
       "SELECT count(*), coalesce(sum(status = 'measured'), 0), coalesce(sum(e_g_wm2), 0) * 60.0, "
-      "max(CASE WHEN status = 'missing' THEN NULL ELSE coalesce(uvi, 40.0 * e_g_wm2) END) "
+      "max(CASE WHEN status = 'missing' THEN NULL ELSE coalesce(uvi, 40.0 * e_g_wm2) END), "
+      "coalesce(sum(status != 'missing'), 0) "
       "FROM minute WHERE minute_utc >= ? AND minute_utc < ?");
   s.bind(1, from_utc_s).bind(2, to_utc_s);
   MinuteSummary out;
@@ -347,6 +348,7 @@ Store::MinuteSummary Store::summarise_minutes(std::int64_t from_utc_s, std::int6
     out.measured = s.int64(1);
     out.horizontal_dose_jm2 = s.real(2);
     if (!s.is_null(3)) out.peak_uvi = s.real(3);
+    out.not_missing = s.int64(4);
   }
   return out;
 }

@@ -119,6 +119,7 @@ class Store {
   // empty: no minute with a value).
   struct MinuteSummary {
     std::int64_t minutes = 0, measured = 0;
+    std::int64_t not_missing = 0;  // measured or interpolated: the minutes a dose replay adds
     double horizontal_dose_jm2 = 0;
     std::optional<double> peak_uvi;
   };

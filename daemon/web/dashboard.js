@@ -513,7 +513,8 @@ function showHealth(status) {
       <dt>Errors, last hour</dt><dd class="ihour"></dd><dt>Errors, last day</dt><dd class="iday"></dd>
       <dt>Detector temperature</dt><dd class="itemp"></dd><dt>Polls</dt><dd class="ipolls"></dd></dl>
       <table class="channels"><thead><tr><th scope="col">Channel</th><th scope="col">State</th>
-      <th scope="col">Last good value</th><th scope="col">at</th></tr></thead><tbody></tbody></table>`;
+      <th scope="col">Last good value</th><th scope="col">at</th><th scope="col">Errors, hour</th>
+      <th scope="col">Errors, day</th></tr></thead><tbody></tbody></table>`;
     div.querySelector('.iname').textContent = i.name;
     div.querySelector('.badge').textContent = i.up ? 'up' : 'down';
     div.querySelector('.istate').textContent = i.state;
@@ -527,7 +528,8 @@ function showHealth(status) {
       const tr = document.createElement('tr');
       const cells = [`${c.name} (${c.role})`, c.state,
         c.last_ok_value === null ? '–' : `${Number(c.last_ok_value).toPrecision(4)} ${UNIT_WORDS[c.unit] || c.unit}`,
-        c.last_ok ? localTime(new Date(c.last_ok), true) : '–'];
+        c.last_ok ? localTime(new Date(c.last_ok), true) : '–',
+        errorsText(c.errors_last_hour), errorsText(c.errors_last_day)];
       for (const text of cells) {
         const td = document.createElement('td');
         td.textContent = text;

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <mutex>
 #include <sstream>
 
 #include <spdlog/spdlog.h>
@@ -22,15 +23,22 @@ std::string body_key(const std::string& posture, const std::vector<Occluder>& oc
 }
 
 BodyProvider caching_provider(BodyProvider provider) {
-  auto cache = std::make_shared<std::map<std::string, std::shared_ptr<const PosedBody>>>();
+  // The daemon's loop and its HTTP replays share one provider. The lock is held while a body
+  // builds, so two callers asking for one body build it once (and the posed bodies are const).
+  struct Cache {
+    std::mutex mutex;
+    std::map<std::string, std::shared_ptr<const PosedBody>> bodies;
+  };
+  auto cache = std::make_shared<Cache>();
   return [provider = std::move(provider), cache](const std::string& posture,
                                                  const std::vector<Occluder>& occluders)
              -> Result<std::shared_ptr<const PosedBody>> {
     const std::string key = body_key(posture, occluders);
-    if (auto it = cache->find(key); it != cache->end()) return it->second;
+    std::lock_guard lock(cache->mutex);
+    if (auto it = cache->bodies.find(key); it != cache->bodies.end()) return it->second;
     auto built = provider(posture, occluders);
     if (!built) return built.error();
-    cache->emplace(key, *built);
+    cache->bodies.emplace(key, *built);
     return *built;
   };
 }

@@ -85,7 +85,8 @@ class HttpApiTest : public ::testing::Test {
     h.errors_total["timeout"] = 3;
     h.errors_last_hour["timeout"] = 1;
     h.errors_last_day["timeout"] = 3;
-    h.channels.push_back(daemon::ChannelHealth{"global", "global", "wm2", "timeout", 0.125, UtcMillis(std::chrono::seconds(kT0))});
+    h.channels.push_back(daemon::ChannelHealth{"global", "global", "wm2", "timeout", 0.125, UtcMillis(std::chrono::seconds(kT0)),
+                                               {{"timeout", 3}}, {{"timeout", 1}}, {{"timeout", 3}}});
     h.detector_temperature_c = 28.5;
     h.temperature_out_of_band = true;
     snap->instruments.push_back(h);
@@ -167,6 +168,9 @@ TEST_F(HttpApiTest, StatusCurrentProfilesAndStatic) {
   EXPECT_EQ(j["instruments"][0]["channels"][0]["state"], "timeout");
   EXPECT_DOUBLE_EQ(j["instruments"][0]["channels"][0]["last_ok_value"].get<double>(), 0.125);
   EXPECT_EQ(j["instruments"][0]["channels"][0]["last_ok"], "2024-06-21T10:00:00Z");
+  EXPECT_EQ(j["instruments"][0]["channels"][0]["errors_total"]["timeout"], 3);
+  EXPECT_EQ(j["instruments"][0]["channels"][0]["errors_last_hour"]["timeout"], 1);
+  EXPECT_EQ(j["instruments"][0]["channels"][0]["errors_last_day"]["timeout"], 3);
   EXPECT_DOUBLE_EQ(j["instruments"][0]["detector_temperature"]["value_c"].get<double>(), 28.5);
   EXPECT_EQ(j["instruments"][0]["detector_temperature"]["out_of_band"], true);
   EXPECT_DOUBLE_EQ(j["instruments"][0]["detector_temperature"]["setpoint_c"].get<double>(), 25.0);

@@ -1,6 +1,7 @@
 // The instrument poller's log: a state change (ok -> timeout -> ok) is one line at warning or
 // info, and a flapping instrument is rate-limited to a line a minute that counts what it skipped;
-// its health: per channel state and last good value, errors over the last hour and day.
+// its health: per channel state and last good value, errors over the last hour and day, for the
+// instrument and for each of its channels.
 #include "daemon/loop/instrument_poller.hpp"
 
 #include <gtest/gtest.h>
@@ -104,6 +105,68 @@ TEST(InstrumentPollerHealth, ChannelsKeepTheirLastGoodValueAndErrorsCountByWindo
   EXPECT_TRUE(later.errors_last_day.empty());
   EXPECT_TRUE(later.errors_last_hour.empty());
   EXPECT_EQ(later.errors_total.at("timeout"), 7u);
+}
+
+// Two channels with their own faults: each channel counts its own, the instrument their sum.
+class TwoChannelInstrument final : public drivers::Instrument {
+ public:
+  explicit TwoChannelInstrument(drivers::Clock& clock) : clock_(clock) {}
+  const std::string& name() const override { return name_; }
+  drivers::Reading poll() override {
+    using S = drivers::ChannelStatus;
+    drivers::Reading r;
+    r.time = clock_.now();
+    const std::size_t i = next_++;
+    // global: a timeout on every poll but the first; diffuse: a range error on polls 1 and 5.
+    for (const auto& [name, status] : {std::pair{"global", i == 0 ? S::ok : S::timeout},
+                                       std::pair{"diffuse", i == 1 || i == 5 ? S::out_of_range : S::ok}}) {
+      drivers::ChannelReading ch;
+      ch.name = name;
+      ch.role = std::string(name) == "global" ? drivers::ChannelRole::global : drivers::ChannelRole::diffuse;
+      ch.status = status;
+      ch.value = 0.01;
+      r.channels.push_back(ch);
+    }
+    return r;
+  }
+
+ private:
+  drivers::Clock& clock_;
+  std::size_t next_ = 0;
+  std::string name_ = "uv2";
+};
+
+TEST(InstrumentPollerHealth, EachChannelCountsItsOwnErrors) {
+  const UtcMillis t0{seconds(1718964000)};
+  drivers::ManualClock clock(t0);
+  InstrumentPoller poller(std::make_unique<TwoChannelInstrument>(clock), clock, 600);
+  poller.start(t0);
+  for (int i = 0; i < 8; ++i) {  // polls in minutes 5, 15, ..., 75 after t0
+    clock.set(t0 + seconds(600 * i + 301));
+    ASSERT_TRUE(poller.wait_slot_done(t0 + seconds(600 * i), steady_clock::now() + seconds(10))) << i;
+  }
+  poller.stop();
+  const InstrumentHealth h = poller.health();  // now: minute 75; the last hour holds minutes 16 to 75
+  ASSERT_EQ(h.channels.size(), 2u);
+  const ChannelHealth& global = h.channels[0].name == "global" ? h.channels[0] : h.channels[1];
+  const ChannelHealth& diffuse = h.channels[0].name == "global" ? h.channels[1] : h.channels[0];
+  ASSERT_EQ(global.name, "global");
+  ASSERT_EQ(diffuse.name, "diffuse");
+  EXPECT_EQ(global.errors_total.at("timeout"), 7u);
+  EXPECT_EQ(global.errors_last_day.at("timeout"), 7u);
+  EXPECT_EQ(global.errors_last_hour.at("timeout"), 6u);  // polls 2 to 7
+  EXPECT_EQ(global.errors_total.count("out_of_range"), 0u);
+  EXPECT_EQ(diffuse.errors_total.at("out_of_range"), 2u);
+  EXPECT_EQ(diffuse.errors_last_day.at("out_of_range"), 2u);
+  EXPECT_EQ(diffuse.errors_last_hour.at("out_of_range"), 1u);  // poll 5 (minute 55); poll 1 was minute 15
+  EXPECT_EQ(diffuse.errors_total.count("timeout"), 0u);
+  EXPECT_EQ(diffuse.state, "ok");
+  // The instrument's counts are the sums over its channels.
+  EXPECT_EQ(h.errors_total.at("timeout"), 7u);
+  EXPECT_EQ(h.errors_total.at("out_of_range"), 2u);
+  EXPECT_EQ(h.errors_last_hour.at("timeout"), 6u);
+  EXPECT_EQ(h.errors_last_hour.at("out_of_range"), 1u);
+  EXPECT_EQ(h.errors_last_day.at("out_of_range"), 2u);
 }
 
 }  // namespace

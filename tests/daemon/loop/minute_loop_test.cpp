@@ -13,6 +13,7 @@
 #include <map>
 
 #include "daemon/config/daemon_config.hpp"
+#include "daemon/loop/day_replay.hpp"
 #include "daemon/loop/minute_loop.hpp"
 #include "daemon/store/minute_journal.hpp"
 #include "engine/exposure/mannequin_provider.hpp"
@@ -93,7 +94,8 @@ class MinuteLoopTest : public ::testing::Test {
     body.visibility.cache_dir = (dir_ / "cache").string();
     auto provider = exposure::mannequin_body_provider(body);
     ASSERT_TRUE(provider) << provider.message();
-    loop_ = std::make_unique<MinuteLoop>(config_, clock_, *store_, *provider, snapshots_, nullptr);
+    provider_ = *provider;
+    loop_ = std::make_unique<MinuteLoop>(config_, clock_, *store_, provider_, snapshots_, nullptr);
     ASSERT_TRUE(loop_->initialize());
     ASSERT_TRUE(loop_->start_polling());
   }
@@ -115,6 +117,7 @@ class MinuteLoopTest : public ::testing::Test {
   config::DaemonConfig config_;
   drivers::ManualClock clock_{UtcMillis(seconds(1718964000))};  // 2024-06-21T10:00:00Z, midday
   std::unique_ptr<store::Store> store_;
+  exposure::BodyProvider provider_;
   SnapshotBox snapshots_;
   std::unique_ptr<MinuteLoop> loop_;
 };
@@ -276,6 +279,47 @@ TEST_F(MinuteLoopTest, DeadInstrumentMinutesAreMissingAndShortGapsInterpolated) 
   EXPECT_EQ(count("SELECT count(*) FROM minute WHERE status = 'measured'"), 3);
   // Four interpolated minutes and one measured added to the dose kept across the reload.
   EXPECT_GT(snap->profiles.at(0).zones.at(0).total_jm2, dose_before);
+}
+
+// What the viewer's time slider shows: the stored day replayed (DayReplay) gives the loop's own
+// per-vertex doses to the bit, through a restart, a reload and a gap interpolated after the fact.
+TEST_F(MinuteLoopTest, AReplayOfTheStoredDayGivesTheLoopsDosesToTheBit) {
+  start("", 5);
+  minute();
+  minute();
+  const auto early = snapshots_.load();
+  start("no_response:1.0", 5);  // a restart, then three dead minutes
+  for (int i = 0; i < 3; ++i) minute();
+  auto next = config::parse_daemon_config(toml::parse(config_text("", 5)), (dir_ / "uvdosed.toml").string());
+  ASSERT_TRUE(next) << next.message();
+  loop_->request_reload(*next);
+  minute();
+  minute();  // the gap of four is interpolated
+  minute();
+  const auto late = snapshots_.load();
+  ASSERT_EQ(count("SELECT count(*) FROM minute WHERE status = 'interpolated'"), 4);
+
+  const auto& live = late->profiles.at(0);
+  ASSERT_TRUE(live.definition);
+  auto made = DayReplay::create(*live.definition, provider_, late->direct_table_step_deg);
+  ASSERT_TRUE(made) << made.message();
+  const auto day = live.definition->local_day(sys_seconds(seconds(late->minute->minute_utc_s)));
+  const auto check = [&](const Snapshot& s, std::int64_t expected_minutes) {
+    const ReplayPoint p = (*made)->advance_to(*store_, day, s.minute->minute_utc_s + 60);
+    EXPECT_EQ(p.minutes_added, expected_minutes);
+    const auto& want = *s.profiles.at(0).vertex_total_jm2;
+    ASSERT_EQ((*made)->doses().vertex_count(), want.size());
+    std::size_t differ = 0;
+    for (std::size_t v = 0; v < want.size(); ++v) differ += (*made)->doses().vertex_doses(v).total_jm2() != want[v];
+    EXPECT_EQ(differ, 0u) << "of " << want.size() << " vertices";
+    for (const auto& z : s.profiles.at(0).zones) {
+      const auto i = (*made)->doses().zone_index(z.zone);
+      ASSERT_TRUE(i);
+      EXPECT_EQ((*made)->doses().zone_dose(*i).mean.total_jm2(), z.total_jm2) << z.zone;
+    }
+  };
+  check(*late, 8);   // 2 measured, 4 interpolated, 2 measured
+  check(*early, 2);  // back to the second minute
 }
 
 TEST_F(MinuteLoopTest, StateIsCheckpointedEveryTenMinutesAndARestartReplaysTheRestToTheBit) {
