@@ -106,7 +106,7 @@ add_library(uvdose_archive STATIC
 )
 target_include_directories(uvdose_archive PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(uvdose_archive PUBLIC uvdose_engine ZLIB::ZLIB nlohmann_json::nlohmann_json fmt::fmt)
-target_sources(uvdose_cli PRIVATE cli/archive_options.cpp cli/import_job.cpp cli/cmd_import.cpp cli/expose_report.cpp)
+target_sources(uvdose_cli PRIVATE cli/archive_options.cpp cli/import_job.cpp cli/import_doses.cpp cli/cmd_import.cpp cli/expose_report.cpp)
 target_link_libraries(uvdose_cli PUBLIC uvdose_archive)
 # Campaigns (issue 16): many stations x years x profiles as shards of `uvdose expose`'s job,
 # run by Slurm job arrays or the local runner, then merged.

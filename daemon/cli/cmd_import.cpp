@@ -34,6 +34,9 @@ void register_import(CLI::App& app, Runner& run_command) {
   sub->add_option("--to-database", cmd->job.database_path, "store the minutes in uvdosed's database (created if needed)");
   sub->add_option("--station", cmd->job.station_path, "uvdosed TOML whose [station] places the sun (default: the files' position)");
   sub->add_option("--summary-json", cmd->job.summary_json, "also write the summary as JSON");
+  sub->add_flag("--doses", cmd->job.doses,
+                "--to-database: the --station configuration's profiles replay each imported day and store its daily "
+                "zone doses (days that have them already are kept)");
   sub->add_option("--mu-min", cmd->job.derive.mu_min, "--to-database: cos z below which E_b is not derived (as uvdosed)")
       ->check(CLI::Range(sky::kMuMinLowest, sky::kMuMinHighest));
   sub->add_option("--albedo", cmd->job.derive.albedo, "--to-database: erythemal ground albedo when nothing measured reflected UV")

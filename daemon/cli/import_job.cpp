@@ -11,6 +11,8 @@
 #include "common/time.hpp"
 #include "daemon/archive/input_file.hpp"
 #include "daemon/cli/archive_options.hpp"
+#include "daemon/cli/import_doses.hpp"
+#include "daemon/config/daemon_config.hpp"
 #include "daemon/loop/minute_row.hpp"
 #include "daemon/store/store.hpp"
 #include "engine/pipeline/minute_pipeline.hpp"
@@ -33,6 +35,16 @@ int run_import(const ImportOptions& opt, std::ostream& out, std::ostream& err) {
     return 1;
   };
   if (opt.out_csv.empty() && opt.database_path.empty()) return fail("give --out FILE.csv, --to-database FILE.db or both");
+  // --doses needs the whole configuration (profiles, body, engine), read before anything is stored.
+  std::optional<config::DaemonConfig> dose_config;
+  if (opt.doses) {
+    if (opt.database_path.empty() || opt.station_path.empty())
+      return fail("--doses needs --to-database and --station (a uvdosed configuration with its profiles)");
+    auto loaded = config::load_daemon_config(opt.station_path);
+    if (!loaded) return fail(loaded.message());
+    if (loaded->profiles.empty()) return fail(opt.station_path + ": --doses: no [[profile]] to compute doses for");
+    dose_config = std::move(*loaded);
+  }
   auto files = archive::expand_inputs(opt.inputs);
   if (!files) return fail(files.message());
   auto merge = archive::ArchiveMerge::open(*files, opt.reader, opt.period);
@@ -52,6 +64,7 @@ int run_import(const ImportOptions& opt, std::ostream& out, std::ostream& err) {
   std::optional<pipeline::MinutePipeline> minute_pipeline;
   std::vector<store::MinuteRow> batch;
   std::int64_t inserted = 0;
+  std::optional<std::int64_t> first_utc_s, last_utc_s;  // the span of minutes given to the database
   // The sun of each stored minute: SPA at the station, or the file's own (InExEs) when no
   // --station places it, as `expose` does.
   const bool file_sun = with_sun && opt.station_path.empty();
@@ -114,6 +127,8 @@ int run_import(const ImportOptions& opt, std::ostream& out, std::ostream& err) {
       row.source = std::string(archive::to_string(opt.reader.format)) + ":" +
                    std::filesystem::path(*minute.file).filename().string();
       daemon::fill_minute_row(row, minute_pipeline->prepare(record));
+      if (!first_utc_s) first_utc_s = row.minute_utc_s;
+      last_utc_s = row.minute_utc_s;
       batch.push_back(std::move(row));
       if (batch.size() >= 10000)
         if (auto s = flush(); !s) return fail(s.message());
@@ -121,6 +136,13 @@ int run_import(const ImportOptions& opt, std::ostream& out, std::ostream& err) {
   }
   if (db)
     if (auto s = flush(); !s) return fail(s.message());
+  std::optional<ImportedDoses> doses;
+  if (dose_config && first_utc_s) {
+    // Minutes come in time order (ArchiveMerge), so the first and last bound the days.
+    auto stored = store_imported_doses(*db, *dose_config, *first_utc_s, *last_utc_s, out);
+    if (!stored) return fail(stored.message());
+    doses = *stored;
+  }
   if (csv.is_open()) {
     csv.close();
     if (!csv) return fail(opt.out_csv + ": writing failed");
@@ -134,6 +156,8 @@ int run_import(const ImportOptions& opt, std::ostream& out, std::ostream& err) {
     nlohmann::json j = summary.json();
     j["format"] = archive::to_string(opt.reader.format);
     if (db) j["stored"] = inserted;
+    if (doses)
+      j["doses"] = {{"days_written", doses->days_written}, {"days_kept", doses->days_kept}, {"rows", doses->rows}};
     std::ofstream js(opt.summary_json);
     js << j.dump(1) << "\n";
     if (!js) return fail(opt.summary_json + ": cannot write");

@@ -22,6 +22,9 @@ struct ImportOptions {
   std::string station_path;   // the sun for --to-database (else the files' position)
   std::string summary_json;   // --summary-json: the summary as JSON
   sky::DeriveOptions derive;  // components stored with each minute (--to-database)
+  // --doses: the profiles of the --station configuration (a whole uvdosed TOML) also replay
+  // each local day the import filled, and their daily zone doses are stored (import_doses.hpp).
+  bool doses = false;
 };
 
 // Returns the process exit code; the summary goes to `out`, errors (file:line: field) to `err`.

@@ -174,6 +174,14 @@ const daemon::ProfileSnapshot* find_profile(const daemon::Snapshot& s, const std
   return nullptr;
 }
 
+// The UTC instant the profile's local day begins (its midnight, or the first instant after it
+// on a DST day): where the viewer's time slider starts. Null when it cannot be told.
+json day_start_text(const daemon::ProfileSnapshot& p, const std::string& local_day) {
+  const auto day = parse_iso_day(local_day);
+  if (!p.definition || !day) return nullptr;
+  return iso(daemon::local_day_span(*p.definition, date::local_days(day->time_since_epoch())).start_utc_s);
+}
+
 // /vertex-doses?minute=: the day's doses through that stored minute, replayed, with each zone's
 // split for the viewer's hover. The colour scale of the profile's current day is the live one
 // (doses only grow, so it bounds every earlier minute and the slider's colours stay comparable);
@@ -212,6 +220,7 @@ void replayed_doses(BodyCache& cache, ApiState& api, const daemon::Snapshot& s, 
   res.set_content(json_text(json{{"profile", p.name},
                                  {"minute", iso(*minute)},
                                  {"local_day", local_day},
+                                 {"day_start", iso(daemon::local_day_span(*p.definition, *replay->day()).start_utc_s)},
                                  {"posture", point.period ? p.definition->periods[*point.period].name : "reference"},
                                  {"replayed", true},
                                  {"minutes_added", point.minutes_added},
@@ -286,6 +295,7 @@ void register_body_routes(httplib::Server& svr, ApiState& state) {
         {"minute", iso(minute)},
         {"local_day", p->local_day},
         {"posture", p->posture},
+        {"day_start", day_start_text(*p, p->local_day)},
         {"replayed", false},
         {"scale_max_jm2", p->map_scale_max_jm2},
         {"shared_scale_max_jm2", shared_scale_max_jm2(*s)},

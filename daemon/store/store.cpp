@@ -334,6 +334,27 @@ std::vector<MinuteRow> Store::minutes(std::int64_t from_utc_s, std::int64_t to_u
   return out;
 }
 
+std::int64_t Store::import_doses(const std::vector<DoseRow>& rows) {
+  Transaction t(db_);
+  auto s = db_.prepare(
+      "INSERT INTO daily_dose (profile, zone, local_day, direct_jm2, diffuse_jm2, reflected_jm2, total_jm2, "
+      "max_total_jm2, timezone) VALUES (?,?,?,?,?,?,?,?,?) ON CONFLICT (profile, zone, local_day) DO NOTHING");
+  std::int64_t inserted = 0;
+  for (const auto& d : rows) {
+    s.bind(1, d.profile).bind(2, d.zone).bind(3, d.local_day).bind(4, d.direct_jm2).bind(5, d.diffuse_jm2)
+        .bind(6, d.reflected_jm2).bind(7, d.total_jm2).bind(8, d.max_total_jm2).bind(9, d.timezone).run();
+    inserted += db_.changes();
+  }
+  t.commit();
+  return inserted;
+}
+
+bool Store::has_doses(const std::string& profile, const std::string& local_day) {
+  auto s = db_.prepare("SELECT 1 FROM daily_dose WHERE profile = ? AND local_day = ? LIMIT 1");
+  s.bind(1, profile).bind(2, local_day);
+  return s.step();
+}
+
 Store::MinuteSummary Store::summarise_minutes(std::int64_t from_utc_s, std::int64_t to_utc_s) {
   // The primary key's range: a day reads its 1,440 rows at most.
   auto s = db_.prepare(

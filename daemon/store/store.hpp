@@ -124,6 +124,10 @@ class Store {
     std::optional<double> peak_uvi;
   };
   MinuteSummary summarise_minutes(std::int64_t from_utc_s, std::int64_t to_utc_s);
+  // Daily doses computed after the fact (`uvdose import --doses`), in one transaction: a row
+  // already stored (the daemon's own) is left as it is. Returns how many were inserted.
+  std::int64_t import_doses(const std::vector<DoseRow>& rows);
+  bool has_doses(const std::string& profile, const std::string& local_day);
   std::vector<DoseRow> doses(const std::string& local_day);
   std::vector<DoseRow> doses_range(const std::string& from_day, const std::string& to_day);
 

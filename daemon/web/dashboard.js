@@ -559,7 +559,11 @@ const viewer = (() => {
   const select = $('viewer-profile');
   let renderer, scene, camera, controls, mesh, geometry, body = null, doses = null, profile = null;
   let meshPosture = null, dosesMinute = null, loading = false, again = false;
-  const state = {picks: 0};
+  // The time slider: minutes since the profile's local midnight (day_start). Live, it follows
+  // each new minute; moved back, the doses are the day replayed up to that minute by the server.
+  const slider = $('viewer-time');
+  let live = true, slideTimer = null, retryTimer = null, dayStartMs = null, liveMinuteMs = null;
+  const state = {picks: 0, replays: 0};
 
   function init() {
     renderer = new THREE.WebGLRenderer({canvas, antialias: true, preserveDrawingBuffer: true});
@@ -634,25 +638,59 @@ const viewer = (() => {
     canvas.dataset.minute = doses.minute;
     canvas.dataset.profile = doses.profile;
   }
+  const sliderMinuteMs = () => dayStartMs + Number(slider.value) * 60000;
+  // ISO 8601 without the milliseconds of toISOString.
+  const isoMinute = (ms) => new Date(ms).toISOString().replace(/\.\d{3}Z$/, 'Z');
+  function showTime() {
+    const text = $('viewer-time-text');
+    if (dayStartMs === null || liveMinuteMs === null) { text.textContent = ''; return; }
+    const shown = live ? liveMinuteMs : sliderMinuteMs();
+    // The doses are those at the end of the minute shown.
+    const replayed = !live && doses && doses.replayed ? `, the day replayed from ${doses.minutes_added} stored minutes` : '';
+    text.textContent = (live ? 'now: ' : '') + localDateTime(new Date(shown + 60000)) + replayed;
+    $('viewer-live').disabled = live;
+  }
+  function setSliderRange() {
+    if (dayStartMs === null || liveMinuteMs === null) return;
+    const max = Math.max(0, Math.round((liveMinuteMs - dayStartMs) / 60000));
+    slider.max = String(max);
+    if (live || Number(slider.value) > max) slider.value = String(max);
+    slider.disabled = false;
+    showTime();
+  }
   async function load() {
     if (!have3d || !profile) return;
     if (loading) { again = true; return; }
     loading = true;
+    clearTimeout(retryTimer);
     try {
       const name = encodeURIComponent(profile.name);
-      if (!body || meshPosture !== profile.posture || body.profile !== profile.name) {
-        const r = await fetch(`/api/v1/profiles/${name}/mesh`);
-        if (!r.ok) throw new Error('mesh: HTTP ' + r.status);
-        const m = await r.json();
+      const at = live || dayStartMs === null ? '' : '?minute=' + encodeURIComponent(isoMinute(sliderMinuteMs()));
+      const r = await fetch(`/api/v1/profiles/${name}/vertex-doses${at}`);
+      if (r.status === 503 && at) {  // another replay is running: try again shortly
+        $('viewer-time-text').textContent = 'replaying, one moment…';
+        retryTimer = setTimeout(load, 1500);
+        return;
+      }
+      if (!r.ok) throw new Error('doses: HTTP ' + r.status);
+      const d = await r.json();
+      if (!body || meshPosture !== d.posture || body.profile !== profile.name) {
+        const rm = await fetch(`/api/v1/profiles/${name}/mesh${at}`);
+        if (!rm.ok) throw new Error('mesh: HTTP ' + rm.status);
+        const m = await rm.json();
         meshPosture = m.posture;
         buildMesh(m);
-        $('viewer-posture').textContent = m.posture === 'reference' ? 'standing (indoors now)' : `posture of “${m.posture}”`;
+        $('viewer-posture').textContent = m.posture === 'reference' ? 'standing (indoors then)' : `posture of “${m.posture}”`;
       }
-      const r = await fetch(`/api/v1/profiles/${name}/vertex-doses`);
-      if (!r.ok) throw new Error('doses: HTTP ' + r.status);
-      doses = await r.json();
-      dosesMinute = doses.minute;
+      doses = d;
+      if (d.replayed) state.replays++;
+      else {
+        dosesMinute = d.minute;
+        if (d.day_start) dayStartMs = Date.parse(d.day_start);
+      }
       colour();
+      canvas.dataset.replayed = d.replayed ? '1' : '0';
+      setSliderRange();
     } catch (e) {
       $('viewer-info').textContent = 'cannot load the body: ' + e;
     } finally {
@@ -660,6 +698,14 @@ const viewer = (() => {
       if (again) { again = false; load(); }
     }
   }
+  slider.addEventListener('input', () => {
+    live = Number(slider.value) >= Number(slider.max);
+    showTime();
+    // Dragging asks once it pauses; the server replays from where it stopped or the hour before.
+    clearTimeout(slideTimer);
+    slideTimer = setTimeout(load, 150);
+  });
+  $('viewer-live').addEventListener('click', () => { live = true; setSliderRange(); load(); });
 
   // The zone under the pointer: the triangle hit, then its vertex nearest to the hit point.
   function zoneAt(clientX, clientY) {
@@ -682,18 +728,22 @@ const viewer = (() => {
     const at = zoneAt(clientX, clientY);
     const info = $('viewer-info');
     if (!at || !profile) return null;
-    const z = profile.zones.find((q) => q.zone === at.zone);
+    // A replayed minute carries its own zone doses; live, they are the profile's of this minute.
+    const replayed = Boolean(doses && doses.replayed);
+    const z = (replayed ? doses.zones : profile.zones).find((q) => q.zone === at.zone);
     if (!z) return null;
     state.picks++;
     const ambient = doses && doses.horizontal_dose_jm2;
     const ratio = ambient ? (z.total_jm2 / ambient) : null;
     const share = (v) => (z.total_jm2 > 0 ? ` (${(100 * v / z.total_jm2).toFixed(0)} %)` : '');
     info.innerHTML = `<h3 class="pick-zone"></h3><dl class="facts">
-      <dt>Dose today</dt><dd class="pick-dose"></dd><dt>SED</dt><dd class="pick-sed"></dd>
+      <dt class="pick-when"></dt><dd class="pick-dose"></dd><dt>SED</dt><dd class="pick-sed"></dd>
       <dt>Of a MED</dt><dd class="pick-med"></dd><dt>Ratio to horizontal</dt><dd class="pick-ratio"></dd>
       <dt>Direct</dt><dd class="pick-direct"></dd><dt>Diffuse</dt><dd class="pick-diffuse"></dd>
       <dt>Reflected</dt><dd class="pick-reflected"></dd><dt>This vertex</dt><dd class="pick-vertex"></dd></dl>`;
     info.querySelector('.pick-zone').textContent = zoneName(z.zone);
+    info.querySelector('.pick-when').textContent =
+      replayed ? 'Dose by ' + localTime(new Date(Date.parse(doses.minute) + 60000)) : 'Dose today';
     info.querySelector('.pick-dose').textContent = dose(z.total_jm2);
     info.querySelector('.pick-sed').textContent = z.sed.toFixed(2) + ' SED';
     info.querySelector('.pick-med').textContent = z.percent_med.toFixed(0) + ' %';
@@ -706,12 +756,15 @@ const viewer = (() => {
     info.dataset.zone = z.zone;
     info.dataset.totalJm2 = String(z.total_jm2);
     info.dataset.profile = profile.name;
-    return {zone: z.zone, total_jm2: z.total_jm2, text: info.querySelector('.pick-dose').textContent};
+    info.dataset.minute = replayed ? doses.minute : '';
+    return {zone: z.zone, total_jm2: z.total_jm2, text: info.querySelector('.pick-dose').textContent,
+            minute: replayed ? doses.minute : null};
   }
 
   select.addEventListener('change', () => {
     profile = lastProfiles.find((p) => p.name === select.value) || null;
     body = null;
+    live = true;  // another profile's day (its own zone): back to now
     canvas.dataset.ready = '0';
     load();
   });
@@ -730,7 +783,16 @@ const viewer = (() => {
         select.replaceChildren(...profiles.map((p) => new Option(p.name.replace(/_/g, ' '), p.name)));
       }
       profile = profiles.find((p) => p.name === select.value) || profiles[0] || null;
-      if (profile && minute && dosesMinute !== minute.time) load();
+      if (minute) liveMinuteMs = Date.parse(minute.time);
+      setSliderRange();
+      if (profile && minute && live && dosesMinute !== minute.time) load();
+    },
+    // For tests: show the doses at the end of a stored minute (ISO 8601), as moving the slider does.
+    showMinute(iso) {
+      if (dayStartMs === null) return false;
+      slider.value = String(Math.round((Date.parse(iso) - dayStartMs) / 60000));
+      slider.dispatchEvent(new Event('input'));
+      return true;
     },
     // For tests and the inspector: the zone shown for a point of the screen, and turning the body.
     pickAt: pick,

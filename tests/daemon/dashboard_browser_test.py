@@ -6,10 +6,13 @@ minutes arrive through /api/v1/events, that the maps, chart, labels and phone la
 UV index follows the WHO rounding, quality flags are words, bars share one scale and the clock is the
 station's; that the instrument panel shows the simulator's channels; that an alert group
 acknowledged after signing in disappears from the page and from the API; that the 3D body loads,
-turns under a drag, and shows under the pointer the dose the API gives for that zone; and saves
-desktop and phone screenshots of each view as artefacts.
-The archive holds the week before (simulated minutes imported with `uvdose import`), for the
-history views.
+turns under a drag, and shows under the pointer the dose the API gives for that zone; that its
+time slider shows the day replayed to an earlier minute (the posture and doses of then, the API's
+replay, which at the live minute equals the loop's doses); that the history draws a day, a week,
+a month and a year from the archive; and saves desktop and phone screenshots of each view as
+artefacts.
+The archive holds the week before (simulated minutes imported with `uvdose import --doses`, which
+also stores the profiles' zone doses of those days), for the history views.
 usage: dashboard_browser_test.py UVDOSED ARTEFACT_DIR UVDOSE"""
 import json
 import os
@@ -178,6 +181,44 @@ def check_viewer(browser, daemon):
                                                                     seen_after["zone"], seen_after["text"]))
 
 
+def check_time_slider(browser, daemon, artefacts):
+    """The viewer's time slider: 12:30 local, on the terrace, the day replayed to that minute; the
+    zone under the pointer shows the replay's dose (the API's); then back to live."""
+    minute = "2024-06-21T10:30:00Z"
+    base = "/api/v1/profiles/%s/vertex-doses" % INDOOR_PROFILE
+    replay = daemon.get_json(base + "?minute=" + minute)
+    assert replay["replayed"] and replay["posture"] == "terrace", (replay["replayed"], replay["posture"])
+    live = daemon.get_json(base)
+    at_live = daemon.get_json(base + "?minute=" + live["minute"])
+    # Replayed to the live minute, the stored day gives the loop's own doses.
+    assert at_live["total_jm2"] == live["total_jm2"], "replay differs from the loop at %s" % live["minute"]
+    assert sum(replay["total_jm2"]) < sum(live["total_jm2"])
+    assert browser.evaluate("uvdoseViewer.showMinute('%s')" % minute)
+    browser.wait_for("(() => { const c = document.getElementById('viewer-canvas');"
+                     " return c.dataset.replayed === '1' && c.dataset.minute === '%s'; })()" % minute, 120,
+                     "the body at %s" % minute)
+    posture = browser.evaluate("document.getElementById('viewer-posture').textContent")
+    assert "terrace" in posture, posture
+    centre = browser.evaluate("(() => { const r = document.getElementById('viewer-canvas').getBoundingClientRect();"
+                              " return [r.left + r.width / 2, r.top + r.height / 2]; })()")
+    browser.evaluate("delete document.getElementById('viewer-info').dataset.zone")
+    browser.call("Input.dispatchMouseEvent", type="mouseMoved", x=centre[0], y=centre[1])
+    seen = browser.wait_for("(() => { const i = document.getElementById('viewer-info');"
+                            " return i.dataset.zone && i.dataset.minute === '%s' &&"
+                            " {zone: i.dataset.zone, text: i.querySelector('.pick-dose').textContent}; })()" % minute,
+                            20, "a zone under the pointer at %s" % minute)
+    zones = {z["zone"]: z for z in replay["zones"]}
+    assert seen["text"] == dose_text(zones[seen["zone"]]["total_jm2"]), (seen, zones[seen["zone"]])
+    when = browser.evaluate("document.getElementById('viewer-time-text').textContent")
+    assert "12:31" in when and "replayed" in when, when
+    browser.evaluate("document.getElementById('viewer-title').scrollIntoView({block: 'start'})")
+    browser.screenshot(os.path.join(artefacts, "dashboard-viewer-replayed.png"), full_page=False)
+    browser.evaluate("document.getElementById('viewer-live').click()")
+    browser.wait_for("document.getElementById('viewer-canvas').dataset.replayed === '0'", 60, "the viewer back to live")
+    print("time slider: %s at %s = %s (replayed from %d minutes); replay at the live minute = the loop's doses"
+          % (seen["zone"], minute, seen["text"], replay["minutes_added"]))
+
+
 def check_history(browser):
     """A week from the archive: the station's days (imported) and the live day's zone doses."""
     browser.evaluate("(() => { document.getElementById('history-date').value = '2024-06-21';"
@@ -194,9 +235,32 @@ def check_history(browser):
     assert all(float(r[2]) > 1 and float(r[3]) > 1 for r in rows), rows  # SED and peak UVI every day
     assert len(head) == 9 and head[4].startswith("construction_worker"), head
     assert float(rows[-1][4]) > 0, rows[-1]  # the live day has the profile's zone doses
+    # The imported days too (`uvdose import --doses`): the worker's weekdays 17 to 20 June.
+    assert all(float(r[4]) > 0 for r in rows if r[0] in ("2024-06-17", "2024-06-18", "2024-06-19", "2024-06-20")), rows
     csv = browser.evaluate("fetch(document.getElementById('history-csv').href).then((r) => r.text())")
     assert csv.splitlines()[0] == ",".join(head) and len(csv.splitlines()) == 8, csv[:300]
-    print("history: a week, %s SED on %s; %s = %s J/m² on %s" % (rows[0][2], rows[0][0], head[4], rows[-1][4], rows[-1][0]))
+    print("history: a week, %s SED on %s; %s = %s J/m² on %s, %s on %s (imported)" % (
+        rows[0][2], rows[0][0], head[4], rows[-1][4], rows[-1][0], rows[3][4], rows[3][0]))
+
+    def show(view, day):
+        browser.evaluate("(() => { document.getElementById('history-chart').dataset.points = '';"
+                         " document.getElementById('history-date').value = '%s';"
+                         " document.getElementById('history-view').value = '%s';"
+                         " document.getElementById('history-form').requestSubmit(); })()" % (day, view))
+        return int(browser.wait_for("document.getElementById('history-chart').dataset.points", 60, "the %s view" % view))
+
+    # A day of the archive: its stored minutes (an imported day is whole), a tenth of them in the table.
+    minutes = show("day", "2024-06-18")
+    assert minutes == 1440, minutes
+    shown = browser.evaluate("document.querySelectorAll('#history-table tbody tr').length")
+    assert shown == 144, shown
+    # The month and the year: every station day with minutes, the imported week and the live day.
+    for view in ("month", "year"):
+        points = show(view, "2024-06-21")
+        days = browser.evaluate("[...document.querySelectorAll('#history-table tbody tr')].map((tr) => tr.children[0].textContent)")
+        assert points == len(days) and "2024-06-14" in days and "2024-06-21" in days, (view, points, days[:3], days[-3:])
+    browser.evaluate("document.getElementById('history-title').scrollIntoView({block: 'start'})")
+    print("history: day 2024-06-18 %d minutes, month and year views %d days" % (minutes, points))
 
 
 def main():
@@ -207,8 +271,9 @@ def main():
         week = os.path.join(d, "week.csv")
         subprocess.run([uvdose, "simulate-minutes", "--config", config, "--start", "2024-06-14", "--days", "7",
                         "--out", week], check=True, stdout=subprocess.DEVNULL)
-        subprocess.run([uvdose, "import", week, "--to-database", os.path.join(d, "uvdose.db"), "--station", config],
-                       check=True, stdout=subprocess.DEVNULL)
+        # --doses: the profiles' zone doses of those days too, for the history's profile columns.
+        subprocess.run([uvdose, "import", week, "--to-database", os.path.join(d, "uvdose.db"), "--station", config,
+                        "--doses"], check=True, stdout=subprocess.DEVNULL)
         daemon = web_harness.Daemon(uvdosed, config, START, SPEED)
         browser = None
         try:
@@ -309,6 +374,7 @@ def main():
             check_page_details(browser, daemon)
             check_alert_lifecycle(browser, daemon)
             check_viewer(browser, daemon)
+            check_time_slider(browser, daemon, artefacts)
             check_history(browser)
             for view, selector in [("alerts-health", "#alerts-title"), ("viewer", "#viewer-title"),
                                    ("history", "#history-title")]:
@@ -323,7 +389,7 @@ def main():
 
             errors = [e for e in browser.events if e["method"] == "Runtime.exceptionThrown"]
             assert not errors, errors[:3]
-            print("screenshots in %s (dashboard[-alerts-health|-viewer|-history][-phone].png)" % artefacts)
+            print("screenshots in %s (dashboard[-alerts-health|-viewer|-history][-phone].png, dashboard-viewer-replayed.png)" % artefacts)
         finally:
             if browser:
                 browser.close()

@@ -1,7 +1,8 @@
 // `uvdose import` and the archive paths of `uvdose expose`: WOUDC days to uvdose's CSV and back,
 // the summary's counts, --to-database (measured minutes with their source and sun; a second
-// import stores nothing twice), and expose over --format woudc and over --database giving the
-// doses of expose over the same minutes as CSV.
+// import stores nothing twice; --doses stores the profiles' zone doses of each imported day), and
+// expose over --format woudc and over --database giving the doses of expose over the same minutes
+// as CSV.
 #include <gtest/gtest.h>
 
 #include <nlohmann/json.hpp>
@@ -15,6 +16,9 @@
 #include "common/time.hpp"
 #include "daemon/cli/expose_job.hpp"
 #include "daemon/cli/import_job.hpp"
+#include "daemon/config/daemon_config.hpp"
+#include "daemon/loop/day_replay.hpp"
+#include "engine/exposure/mannequin_provider.hpp"
 #include "daemon/store/store.hpp"
 #include "tests/daemon/cli/expose_test_support.hpp"
 
@@ -168,6 +172,70 @@ TEST_F(ImportJob, ExposeOverWoudcFilesAndOverTheDatabaseGivesTheDosesOfTheImport
   const auto j = nlohmann::json::parse(read(dir_ / "db2" / "daily_zone_doses.json"));
   ASSERT_EQ(j["days"].size(), 1u);
   EXPECT_EQ(j["days"][0]["date"], "2024-06-22");
+}
+
+// --doses: the configuration's profiles replay each imported day (the daemon's own pipeline) and
+// its zone doses are stored as the daemon stores a day's; a day that has doses already is kept.
+TEST_F(ImportJob, DosesOfImportedDaysAreStoredAndADayWithDosesIsKept) {
+  write(dir_ / "uvdosed.toml",
+        read(dir_ / "station.toml") +
+            "[engine]\nresolution = \"coarse\"\ndirections = 32\nthreads = 1\n"
+            "[[profile]]\nname = \"walker\"\nfile = \"profile.toml\"\n[storage]\ndatabase = \"uvdose.db\"\n");
+  auto o = import_options();
+  o.database_path = (dir_ / "uvdose.db").string();
+  o.doses = true;
+  std::ostringstream out, err;
+  // Without a configuration there are no profiles to run.
+  EXPECT_EQ(run_import(o, out, err), 1);
+  EXPECT_NE(err.str().find("--doses needs --to-database and --station"), std::string::npos) << err.str();
+  o.station_path = (dir_ / "uvdose.db").string() + ".missing.toml";
+  std::ostringstream err_missing;
+  EXPECT_EQ(run_import(o, out, err_missing), 1);
+  EXPECT_NE(err_missing.str().find(".missing.toml"), std::string::npos) << err_missing.str();
+
+  {  // The daemon's own doses of 22 June, stored before the import.
+    auto db = store::Store::open(o.database_path);
+    ASSERT_TRUE(db) << db.message();
+    ASSERT_EQ(db->import_doses({{"walker", "head", "2024-06-22", 1, 2, 3, 6, 7, "Europe/Zurich"}}), 1);
+  }
+  o.station_path = (dir_ / "uvdosed.toml").string();
+  o.summary_json = (dir_ / "summary.json").string();
+  std::ostringstream out2, err2;
+  ASSERT_EQ(run_import(o, out2, err2), 0) << err2.str();
+  EXPECT_NE(out2.str().find("Profile walker: zone doses of 1 day(s) stored, 1 day(s) already had theirs (kept)"),
+            std::string::npos) << out2.str();
+  const auto j = nlohmann::json::parse(read(dir_ / "summary.json"));
+  EXPECT_EQ(j["doses"]["days_written"], 1);
+  EXPECT_EQ(j["doses"]["days_kept"], 1);
+
+  auto db = store::Store::open(o.database_path);
+  ASSERT_TRUE(db) << db.message();
+  const auto kept = db->doses("2024-06-22");
+  ASSERT_EQ(kept.size(), 1u);  // left as the daemon stored it
+  EXPECT_EQ(kept[0].total_jm2, 6);
+  const auto day = db->doses("2024-06-21");
+  ASSERT_GT(day.size(), 10u);  // every zone of the body
+  // What the replay of the whole day gives, to the bit.
+  auto cfg = config::load_daemon_config(o.station_path);
+  ASSERT_TRUE(cfg) << cfg.message();
+  auto provider = exposure::mannequin_body_provider(config::body_settings(*cfg));
+  ASSERT_TRUE(provider) << provider.message();
+  auto replay = daemon::DayReplay::create(cfg->profiles.at(0).profile, *provider, cfg->engine.direct_table_step_deg);
+  ASSERT_TRUE(replay) << replay.message();
+  const date::local_days june21{date::year{2024} / 6 / 21};
+  (*replay)->advance_to(*db, june21, daemon::local_day_span(cfg->profiles.at(0).profile, june21).end_utc_s);
+  double most = 0;
+  for (const auto& row : day) {
+    EXPECT_EQ(row.timezone, "Europe/Zurich");
+    const auto z = (*replay)->doses().zone_index(row.zone);
+    ASSERT_TRUE(z) << row.zone;
+    const auto want = (*replay)->doses().zone_dose(*z);
+    EXPECT_EQ(row.total_jm2, want.mean.total_jm2()) << row.zone;
+    EXPECT_EQ(row.direct_jm2, want.mean.direct_jm2) << row.zone;
+    EXPECT_EQ(row.max_total_jm2, want.max_total_jm2) << row.zone;
+    most = std::max(most, row.total_jm2);
+  }
+  EXPECT_GT(most, 100);  // five hours out in June at midday: hundreds of J/m2 on the most exposed zone
 }
 
 TEST_F(ImportJob, ErrorsNameTheFileAndLine) {
