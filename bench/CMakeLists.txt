@@ -30,3 +30,7 @@ add_executable(bench_archives bench_archives.cpp)
 target_link_libraries(bench_archives PRIVATE uvdose_archive uvdose_drivers fmt::fmt)
 target_compile_definitions(bench_archives PRIVATE UVDOSE_CLI_PATH="$<TARGET_FILE:uvdose>")
 add_dependencies(bench_archives uvdose)
+# Dose replay of a stored day (issue 14: the viewer's time slider, `uvdose import --doses`):
+# docs/performance.md "Dose replay of a stored day".
+add_executable(bench_day_replay bench_day_replay.cpp)
+target_link_libraries(bench_day_replay PRIVATE uvdose_daemon)

@@ -327,6 +327,23 @@ TEST_F(HttpApiTest, TheViewerGetsThePosedMeshAndVertexDoses) {
   expect_problem(client_->Get("/api/v1/profiles/nobody/vertex-doses"), 404);
   expect_problem(client_->Get("/api/v1/profiles/beach/mesh"), 503);  // no body yet
   expect_problem(client_->Get("/api/v1/profiles/" + std::string(3000, 'x') + "/mesh"), 404);
+  EXPECT_EQ(d["replayed"], false);
+  // A stored minute (the time slider): a bad or future minute is a 400 naming it; this server has
+  // no bodies to replay with (nor the profiles' definitions), which is a 503, not a crash.
+  for (const char* path : {"/api/v1/profiles/gardener/vertex-doses", "/api/v1/profiles/gardener/mesh"}) {
+    const std::string base = path;
+    for (const char* bad : {"yesterday", "1e999%00", "2024-13-01T00:00Z", "", "2024-06-21T10:00:00Z%0Aevil"}) {
+      auto bad_r = client_->Get(base + "?minute=" + bad);
+      expect_problem(bad_r, 400);
+      EXPECT_NE(bad_r->body.find("minute"), std::string::npos) << bad_r->body;
+    }
+    auto future = client_->Get(base + "?minute=2024-06-21T12:00:00Z");  // the last minute is 10:04
+    expect_problem(future, 400);
+    EXPECT_NE(future->body.find("after the last minute processed"), std::string::npos) << future->body;
+    auto unavailable = client_->Get(base + "?minute=2024-06-21T10:02:00Z");
+    expect_problem(unavailable, 503);
+    EXPECT_NE(unavailable->body.find("Replay unavailable"), std::string::npos) << unavailable->body;
+  }
 }
 
 TEST_F(HttpApiTest, StationDaysFollowTheStationsZoneAndArePaged) {
