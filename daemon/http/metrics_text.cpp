@@ -71,6 +71,12 @@ std::string metrics_text(const daemon::Snapshot& s, const std::string& version) 
     for (const auto& [kind, n] : i.errors_total)
       o << "uvdose_instrument_errors_total{instrument=\"" << escape_label(i.name) << "\",kind=\"" << escape_label(kind)
         << "\"} " << n << "\n";
+  head("uvdose_channel_errors_total", "counter", "Faults of each instrument channel by kind.");
+  for (const auto& i : s.instruments)
+    for (const auto& c : i.channels)
+      for (const auto& [kind, n] : c.errors_total)
+        o << "uvdose_channel_errors_total{instrument=\"" << escape_label(i.name) << "\",channel=\""
+          << escape_label(c.name) << "\",kind=\"" << escape_label(kind) << "\"} " << n << "\n";
   head("uvdose_loop_duration_seconds", "histogram", "CPU-bound work of one minute's loop iteration.");
   for (std::size_t b = 0; b < daemon::Snapshot::kLoopBucketsS.size(); ++b)
     o << "uvdose_loop_duration_seconds_bucket{le=\"" << num(daemon::Snapshot::kLoopBucketsS[b]) << "\"} "

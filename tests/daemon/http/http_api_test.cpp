@@ -410,6 +410,7 @@ TEST_F(HttpApiTest, MetricsFollowPrometheusNaming) {
                            "uvdose_dose_joules_per_square_meter{profile=\"gardener\",zone=\"forehead\"}",
                            "uvdose_instrument_up{instrument=\"uv \\\"1\\\"\"} 1",
                            "uvdose_instrument_errors_total{instrument=\"uv \\\"1\\\"\",kind=\"timeout\"} 3",
+                           "uvdose_channel_errors_total{instrument=\"uv \\\"1\\\"\",channel=\"global\",kind=\"timeout\"} 3",
                            "uvdose_loop_duration_seconds_bucket{le=\"+Inf\"}", "uvdose_alerts_total ",
                            "uvdose_build_info{version="})
     EXPECT_NE(r->body.find(name), std::string::npos) << name;
