@@ -1,7 +1,8 @@
 // Dose replay of a stored day (the viewer's time slider, `uvdose import --doses`): wall time of
-// DayReplay per profile of the default configuration for a whole June day of stored minutes,
-// cold (direct-beam tables filled on the way) and warm, then a slider step forward of one minute
-// and a step back of 30 minutes (from the hourly checkpoint). docs/performance.md "Dose replay".
+// DayReplay per profile of the default configuration for a whole June day of stored minutes, a
+// Monday and a Saturday, on one thread as the HTTP server runs it (SerialScope): cold (direct-beam
+// tables filled on the way) and warm, then a slider step forward of one minute and a step back of
+// 30 minutes (from the hourly checkpoint). docs/performance.md "Dose replay of a stored day".
 #include <unistd.h>
 
 #include <spdlog/spdlog.h>
@@ -13,6 +14,7 @@
 #include <string>
 #include <thread>
 
+#include "common/parallel.hpp"
 #include "daemon/config/daemon_config.hpp"
 #include "daemon/loop/day_replay.hpp"
 #include "daemon/loop/minute_row.hpp"
@@ -88,18 +90,19 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "%s\n", db.message().c_str());
     return 2;
   }
-  // 2026-06-22, a Monday (the work profiles are out); its UTC day and the local days around it.
-  const date::sys_days utc_day{date::year{2026} / 6 / 22};
-  db->import_minutes(stored_day(*config, utc_day - date::days(1)));
-  db->import_minutes(stored_day(*config, utc_day));
-  const date::local_days local_day{date::year{2026} / 6 / 22};
+  // Saturday 2026-06-20 (the leisure profiles are out) and Monday 2026-06-22 (the work profiles
+  // are): their UTC days and the ones before, which hold the first local hours.
+  for (int d = 19; d <= 22; ++d) db->import_minutes(stored_day(*config, date::sys_days{date::year{2026} / 6 / d}));
+  const uvdose::SerialScope serial;  // one thread, as the server replays
 
   std::printf("body %s %s, %d directions, direct table step %.2f deg, %u threads\n", body.body.c_str(),
               body.resolution.c_str(), body.visibility.directions, config->engine.direct_table_step_deg,
               std::thread::hardware_concurrency());
-  std::printf("%-22s %8s %8s %10s %10s %10s %12s %10s\n", "profile", "vertices", "minutes", "cold_ms", "warm_ms",
-              "step_ms", "back30_ms", "state_MB");
+  std::printf("%-11s %-22s %8s %8s %10s %10s %10s %12s %10s\n", "day", "profile", "vertices", "minutes", "cold_ms",
+              "warm_ms", "step_ms", "back30_ms", "state_MB");
+  for (const int d : {22, 20})
   for (const auto& ref : config->profiles) {
+    const date::local_days local_day{date::year{2026} / 6 / d};
     auto replay = daemon::DayReplay::create(ref.profile, *provider, config->engine.direct_table_step_deg);
     if (!replay) {
       std::fprintf(stderr, "%s: %s\n", ref.name.c_str(), replay.message().c_str());
@@ -124,7 +127,8 @@ int main(int argc, char** argv) {
     r.advance_to(*db, local_day, t1400 - 29 * 60);
     const double back_ms = since_ms(t0);
     r.advance_to(*db, local_day, span.end_utc_s);  // every checkpoint of the day held
-    std::printf("%-22s %8zu %8lld %10.0f %10.0f %10.2f %12.1f %10.1f\n", ref.name.c_str(), r.doses().vertex_count(),
+    std::printf("%-11s %-22s %8zu %8lld %10.0f %10.0f %10.2f %12.1f %10.1f\n", d == 22 ? "Mon 06-22" : "Sat 06-20",
+                ref.name.c_str(), r.doses().vertex_count(),
                 static_cast<long long>(whole.minutes_added), cold_ms, warm_ms, step_ms, back_ms,
                 static_cast<double>(r.state_bytes()) / 1e6);
   }

@@ -19,6 +19,24 @@ inline int resolve_thread_count(int requested) {
   return std::max(1, int(std::thread::hardware_concurrency()));
 }
 
+// While one is alive on a thread, parallel_for on that thread runs inline. The HTTP server's
+// replays of stored days use it: their work then stays on the request's own thread, which runs
+// at a lower priority than the minute loop, instead of spreading onto TBB's workers (nice 0).
+class SerialScope {
+ public:
+  SerialScope() { ++depth(); }
+  ~SerialScope() { --depth(); }
+  SerialScope(const SerialScope&) = delete;
+  SerialScope& operator=(const SerialScope&) = delete;
+  static bool active() { return depth() > 0; }
+
+ private:
+  static int& depth() {
+    thread_local int d = 0;
+    return d;
+  }
+};
+
 // Calls body(begin, end) on disjoint chunks of at most `chunk` indices, with at most `threads`
 // threads (the caller's included). An exception thrown by a chunk cancels the others and is
 // rethrown on the calling thread. Why a pool and not threads of our own: the daemon runs such
@@ -29,7 +47,7 @@ template <class Body>
 void parallel_for(std::size_t count, int threads, std::size_t chunk, Body&& body) {
   threads = resolve_thread_count(threads);
   chunk = std::max<std::size_t>(chunk, 1);
-  if (threads == 1 || count <= chunk) {
+  if (threads == 1 || count <= chunk || SerialScope::active()) {
     for (std::size_t b = 0; b < count; b += chunk) body(b, std::min(count, b + chunk));
     return;
   }

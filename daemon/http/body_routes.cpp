@@ -1,19 +1,22 @@
 // The 3D viewer's resources: a profile's body in the posture of a minute (positions, triangles,
 // the zone of each vertex), and the dose of each vertex with the colour scales and the ambient
 // horizontal dose of the profile's day: live (the last minute), or at any stored minute
-// (?minute=), replayed from the archive through the minute pipeline (DayReplay).
+// (?minute=), replayed from the archive through the minute pipeline (DayReplay); and the zone
+// doses through a stored day, every few minutes, from the same replay (the history's day view).
 #include <date/date.h>
 #include <date/tz.h>
 #include <httplib.h>
 #include <nlohmann/json.hpp>
 #include <spdlog/spdlog.h>
 
+#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <map>
 #include <memory>
 #include <mutex>
 
+#include "common/parallel.hpp"  // SerialScope
 #include "common/time.hpp"
 #include "daemon/http/api_json.hpp"
 #include "daemon/http/api_routes.hpp"
@@ -70,6 +73,12 @@ std::optional<double> horizontal_dose_jm2(store::Store& db, const std::string& l
   }
 }
 
+const daemon::ProfileSnapshot* find_profile(const daemon::Snapshot& s, const std::string& name) {
+  for (const auto& p : s.profiles)
+    if (p.name == name) return &p;
+  return nullptr;
+}
+
 // A profile's replay engine, made for one configuration of the profile (a reload makes another).
 struct ReplayEngine {
   std::shared_ptr<const profile::Profile> definition;
@@ -89,7 +98,9 @@ struct BodyCache {
   // pipeline): one runs at a time in the whole server, and a request that cannot start one
   // within kReplayWaitS is told to come back (503) rather than holding an HTTP thread.
   static constexpr int kReplayWaitS = 3;
+  static constexpr int kMaxReplayWaiters = 4;
   std::timed_mutex replay_mutex;                  // guards `engines` and every use of them
+  std::atomic<int> replay_waiters{0};
   std::map<std::string, ReplayEngine> engines;    // by profile: one per configured profile at most
 };
 
@@ -108,16 +119,18 @@ std::optional<std::int64_t> asked_minute(const httplib::Request& req, httplib::R
 
 // The profile's replay advanced to the end of `minute_utc_s` (the caller holds replay_mutex).
 // Empty after answering the error.
-daemon::DayReplay* replay_at(BodyCache& cache, ApiState& api, const daemon::ProfileSnapshot& p, std::int64_t minute_utc_s,
-                             daemon::ReplayPoint& point, std::string_view path, httplib::Response& res) {
+daemon::DayReplay* replay_at(BodyCache& cache, ApiState& api, const daemon::Snapshot& s, const daemon::ProfileSnapshot& p,
+                             std::int64_t minute_utc_s, daemon::ReplayPoint& point, std::string_view path,
+                             httplib::Response& res) {
   if (!api.options.bodies || !p.definition) {
     problem(res, 503, "Replay unavailable", "this server was started without the profiles' bodies", std::string(path));
     return nullptr;
   }
-  const double step = api.snapshots.load()->direct_table_step_deg;
+  // Engines of profiles a reload removed go (each holds up to a day of checkpoints).
+  std::erase_if(cache.engines, [&](const auto& e) { return !find_profile(s, e.first); });
   auto& engine = cache.engines[p.name];
   if (engine.definition != p.definition || !engine.replay) {
-    auto made = daemon::DayReplay::create(*p.definition, api.options.bodies, step);
+    auto made = daemon::DayReplay::create(*p.definition, api.options.bodies, s.direct_table_step_deg);
     if (!made) {
       problem(res, 500, "Replay failed", "profile " + p.name + ": " + made.message(), std::string(path));
       return nullptr;
@@ -131,9 +144,14 @@ daemon::DayReplay* replay_at(BodyCache& cache, ApiState& api, const daemon::Prof
   return engine.replay.get();
 }
 
-// Holds the replay lock for a handler, or answers 503 with Retry-After.
+// Holds the replay lock for a handler, or answers 503 with Retry-After: at once when
+// kMaxReplayWaiters requests already wait (each waiter holds an HTTP thread), else after
+// kReplayWaitS.
 std::unique_lock<std::timed_mutex> replay_lock(BodyCache& cache, const std::string& path, httplib::Response& res) {
-  std::unique_lock lock(cache.replay_mutex, std::chrono::seconds(BodyCache::kReplayWaitS));
+  std::unique_lock<std::timed_mutex> lock;
+  if (cache.replay_waiters.fetch_add(1) < BodyCache::kMaxReplayWaiters)
+    lock = std::unique_lock(cache.replay_mutex, std::chrono::seconds(BodyCache::kReplayWaitS));
+  cache.replay_waiters.fetch_sub(1);
   if (!lock) {
     res.set_header("Retry-After", "2");
     problem(res, 503, "Replay busy", "another replay of a stored day is running; try again", path);
@@ -168,12 +186,6 @@ std::shared_ptr<const std::string> cached_mesh_document(BodyCache& cache, const 
   return text;
 }
 
-const daemon::ProfileSnapshot* find_profile(const daemon::Snapshot& s, const std::string& name) {
-  for (const auto& p : s.profiles)
-    if (p.name == name) return &p;
-  return nullptr;
-}
-
 // The UTC instant the profile's local day begins (its midnight, or the first instant after it
 // on a DST day): where the viewer's time slider starts. Null when it cannot be told.
 json day_start_text(const daemon::ProfileSnapshot& p, const std::string& local_day) {
@@ -192,8 +204,9 @@ void replayed_doses(BodyCache& cache, ApiState& api, const daemon::Snapshot& s, 
   if (!minute || !minute_is_past(s, *minute, req.path, res)) return;
   auto lock = replay_lock(cache, req.path, res);
   if (!lock) return;
+  const SerialScope serial;  // the replay stays on this (low-priority) request thread
   daemon::ReplayPoint point;
-  const auto* replay = replay_at(cache, api, p, *minute, point, req.path, res);
+  const auto* replay = replay_at(cache, api, s, p, *minute, point, req.path, res);
   if (!replay) return;
   const dose::DoseAccumulator& doses = replay->doses();
   const std::string local_day = pipeline::day_text(*replay->day());
@@ -234,6 +247,72 @@ void replayed_doses(BodyCache& cache, ApiState& api, const daemon::Snapshot& s, 
                   "application/json");
 }
 
+// /day-doses?day=YYYY-MM-DD[&every=N][&zones=a,b]: the zones' doses (J/m2, cumulative from the
+// profile's local midnight) at the end of every N-minute step of a stored day, up to the day's end
+// or the last minute processed, from one replay through the day.
+void day_doses(BodyCache& cache, ApiState& api, const daemon::Snapshot& s, const daemon::ProfileSnapshot& p,
+               const httplib::Request& req, httplib::Response& res) {
+  const std::string day_text = req.get_param_value("day");
+  const auto parsed = parse_iso_day(day_text);
+  if (!parsed) return problem(res, 400, "Bad parameter", "day '" + day_text + "': expected YYYY-MM-DD", req.path);
+  long every_min = 10;
+  if (req.has_param("every")) {
+    const auto v = parse_int(req.get_param_value("every"));
+    if (!v || *v < 1 || *v > 60) return problem(res, 400, "Bad parameter", "every: minutes, an integer in [1, 60]", req.path);
+    every_min = *v;
+  }
+  if (!p.definition) return problem(res, 503, "Replay unavailable", "this server has no profile definitions", req.path);
+  const date::local_days day(parsed->time_since_epoch());
+  const daemon::DaySpan span = daemon::local_day_span(*p.definition, day);
+  if (!s.minute || span.start_utc_s > s.minute->minute_utc_s)
+    return problem(res, 400, "Day not processed yet", "day " + day_text + " begins after the last minute processed", req.path);
+  const std::int64_t end_utc_s = std::min(span.end_utc_s, s.minute->minute_utc_s + 60);
+  auto lock = replay_lock(cache, req.path, res);
+  if (!lock) return;
+  const SerialScope serial;  // the replay stays on this (low-priority) request thread
+  daemon::ReplayPoint point;
+  auto* replay = replay_at(cache, api, s, p, span.start_utc_s, point, req.path, res);  // the engine, at the day's start
+  if (!replay) return;
+  std::vector<std::uint16_t> zones;
+  const auto& names = replay->doses().layout().zone_names;
+  if (req.has_param("zones")) {
+    std::string list = req.get_param_value("zones");
+    for (std::size_t at = 0; at <= list.size();) {
+      const std::size_t comma = std::min(list.find(',', at), list.size());
+      const std::string name = list.substr(at, comma - at);
+      const auto z = replay->doses().zone_index(name);
+      if (!z) return problem(res, 400, "Bad parameter", "zones: profile " + p.name + " has no zone '" + name + "'", req.path);
+      zones.push_back(*z);
+      at = comma + 1;
+    }
+  } else {
+    for (std::size_t z = 0; z < names.size(); ++z) zones.push_back(static_cast<std::uint16_t>(z));
+  }
+  auto db = api.reader(res);
+  if (!db) return;
+  json times = json::array();
+  std::vector<json> series(zones.size(), json::array());
+  std::int64_t minutes_added = 0;
+  for (std::int64_t t = span.start_utc_s + every_min * 60;; t += every_min * 60) {
+    const std::int64_t until = std::min(t, end_utc_s);
+    minutes_added = replay->advance_to(*db, day, until).minutes_added;
+    times.push_back(iso(until));
+    for (std::size_t k = 0; k < zones.size(); ++k) series[k].push_back(round_to(replay->doses().zone_dose(zones[k]).mean.total_jm2(), 0.01));
+    if (until >= end_utc_s) break;
+  }
+  json by_zone = json::object();
+  for (std::size_t k = 0; k < zones.size(); ++k) by_zone[names[zones[k]]] = std::move(series[k]);
+  res.set_header("Cache-Control", "no-cache");
+  res.set_content(json_text(json{{"profile", p.name},
+                                 {"local_day", day_text},
+                                 {"day_start", iso(span.start_utc_s)},
+                                 {"every_min", every_min},
+                                 {"minutes_added", minutes_added},
+                                 {"times", times},
+                                 {"total_jm2", by_zone}}),
+                  "application/json");
+}
+
 }  // namespace
 
 void register_body_routes(httplib::Server& svr, ApiState& state) {
@@ -248,27 +327,28 @@ void register_body_routes(httplib::Server& svr, ApiState& state) {
     std::shared_ptr<const geometry::Mesh> mesh = p->posed_mesh;
     std::string posture = p->posture;
     if (req.has_param("minute")) {
-      // The main posture of the period in force at that minute (the reference posture indoors).
+      // The main posture of the period in force at that minute (the reference posture indoors):
+      // the schedule says which, no replay needed.
       const auto minute = asked_minute(req, res);
       if (!minute || !minute_is_past(*s, *minute, req.path, res)) return;
-      auto lock = replay_lock(*cache, req.path, res);
-      if (!lock) return;
-      daemon::ReplayPoint point;
-      auto* replay = replay_at(*cache, *api, *p, *minute, point, req.path, res);
-      if (!replay) return;
-      if (point.period) {
-        auto body = replay->exposure().main_body_of_period(*point.period);
-        mesh = std::shared_ptr<const geometry::Mesh>(body, &body->mesh());
-        posture = p->definition->periods[*point.period].name;
-      } else {
-        mesh = p->mesh;
-        posture = "reference";
-      }
+      if (!p->definition) return problem(res, 503, "Replay unavailable", "this server has no profile definitions", req.path);
+      const auto period = p->definition->active_period_index(std::chrono::sys_seconds(std::chrono::seconds(*minute)));
+      const bool posed = period && *period < p->period_meshes.size();
+      mesh = posed ? p->period_meshes[*period] : p->mesh;
+      posture = posed ? p->definition->periods[*period].name : "reference";
     }
     if (!mesh) return problem(res, 503, "No body yet", "the first minute has not been processed", req.path);
     res.set_header("Cache-Control", "no-cache");
     res.set_header("X-Posture", posture);
     res.set_content(*cached_mesh_document(*cache, name, posture, mesh), "application/json");
+  });
+
+  svr.Get(R"(/api/v1/profiles/([^/]+)/day-doses)", [api, cache](const httplib::Request& req, httplib::Response& res) {
+    const auto s = api->snapshots.load();
+    const std::string name = req.matches[1];
+    const auto* p = find_profile(*s, name);
+    if (!p) return problem(res, 404, "Unknown profile", "no profile named '" + name + "'", req.path);
+    day_doses(*cache, *api, *s, *p, req, res);
   });
 
   svr.Get(R"(/api/v1/profiles/([^/]+)/vertex-doses)", [api, cache](const httplib::Request& req, httplib::Response& res) {

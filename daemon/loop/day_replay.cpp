@@ -37,19 +37,25 @@ DayReplay::DayReplay(std::unique_ptr<exposure::ProfileExposure> exposure)
 }
 
 std::size_t DayReplay::state_bytes() const {
-  const std::size_t one = accumulator_.vertex_count() * dose::kComponentCount * 2 * sizeof(double);
-  return one * (1 + checkpoints_.size());
+  // Per vertex: three components' sums and compensations, the area, the zone, its zone index entry.
+  const std::size_t per_vertex = dose::kComponentCount * 2 * sizeof(double) + sizeof(double) + sizeof(std::uint16_t) +
+                                 sizeof(std::uint32_t);
+  return accumulator_.vertex_count() * per_vertex * (1 + checkpoints_.size());
 }
 
 void DayReplay::start_day(date::local_days day) {
   day_ = day;
   span_ = local_day_span(exposure_->profile(), day);
-  accumulator_.reset();
   lane_.day = day;  // the pipeline resets nothing: every minute read is of this day
+  checkpoints_.clear();
+  reset_to_midnight();
+}
+
+void DayReplay::reset_to_midnight() {
+  accumulator_.reset();
   position_utc_s_ = span_.start_utc_s;
   last_minute_utc_s_.reset();
   minutes_added_ = 0;
-  checkpoints_.clear();
 }
 
 void DayReplay::restore(const Checkpoint& c) {
@@ -57,9 +63,6 @@ void DayReplay::restore(const Checkpoint& c) {
   position_utc_s_ = c.at_utc_s;
   last_minute_utc_s_ = c.last_minute_utc_s;
   minutes_added_ = c.minutes_added;
-  checkpoints_.erase(std::upper_bound(checkpoints_.begin(), checkpoints_.end(), c.at_utc_s,
-                                      [](std::int64_t t, const Checkpoint& k) { return t < k.at_utc_s; }),
-                     checkpoints_.end());
 }
 
 ReplayPoint DayReplay::advance_to(store::Store& db, date::local_days day, std::int64_t until_utc_s) {
@@ -71,18 +74,20 @@ ReplayPoint DayReplay::advance_to(store::Store& db, date::local_days day, std::i
   const auto still_stands = [&](std::int64_t at_utc_s, std::int64_t added) {
     return at_utc_s == span_.start_utc_s || db.summarise_minutes(span_.start_utc_s, at_utc_s).not_missing == added;
   };
-  if (until < position_utc_s_ || !still_stands(position_utc_s_, minutes_added_)) {
-    // From the last checkpoint at or before `until` that still stands, else from midnight.
-    auto it = std::upper_bound(checkpoints_.begin(), checkpoints_.end(), until,
-                               [](std::int64_t t, const Checkpoint& k) { return t < k.at_utc_s; });
-    while (it != checkpoints_.begin() && !still_stands(std::prev(it)->at_utc_s, std::prev(it)->minutes_added)) --it;
-    if (it == checkpoints_.begin()) {
-      start_day(day);
-    } else {
-      const Checkpoint keep = *std::prev(it);
-      restore(keep);
+  bool current_stands = position_utc_s_ <= until && still_stands(position_utc_s_, minutes_added_);
+  // The last checkpoint at or before `until` that still stands, when it is further on than the
+  // current state (or that state no longer stands); a checkpoint that no longer stands goes.
+  for (auto it = checkpoints_.upper_bound(until); it != checkpoints_.begin();) {
+    const auto prev = std::prev(it);
+    if (current_stands && prev->first <= position_utc_s_) break;
+    if (still_stands(prev->first, prev->second.minutes_added)) {
+      restore(prev->second);
+      current_stands = true;
+      break;
     }
+    it = checkpoints_.erase(prev);
   }
+  if (!current_stands) reset_to_midnight();
   ReplayPoint point;
   while (position_utc_s_ < until) {
     // Up to the next whole hour after the day's start (the checkpoints' grid), or `until`.
@@ -98,12 +103,12 @@ ReplayPoint DayReplay::advance_to(store::Store& db, date::local_days day, std::i
     }
     position_utc_s_ = chunk_end;
     if (chunk_end != hour_end) continue;
-    // An hour that added nothing (the night, indoors minutes are added too) moves the last
-    // checkpoint on rather than copying the same state again.
-    if (!checkpoints_.empty() && checkpoints_.back().minutes_added == minutes_added_)
-      checkpoints_.back().at_utc_s = std::max(checkpoints_.back().at_utc_s, chunk_end);
-    else if (checkpoints_.empty() || checkpoints_.back().at_utc_s < chunk_end)
-      checkpoints_.push_back({chunk_end, accumulator_, last_minute_utc_s_, minutes_added_});
+    // An hour that added no minute (nothing stored: the night before the station's start) keeps
+    // no copy of the same state: going back there replays empty hours, a query each.
+    const auto before = checkpoints_.lower_bound(chunk_end);
+    const std::int64_t added_before = before == checkpoints_.begin() ? 0 : std::prev(before)->second.minutes_added;
+    if (minutes_added_ > added_before)
+      checkpoints_.insert_or_assign(chunk_end, Checkpoint{chunk_end, accumulator_, last_minute_utc_s_, minutes_added_});
   }
   point.until_utc_s = until;
   point.last_minute_utc_s = last_minute_utc_s_;

@@ -6,6 +6,7 @@
 #include <date/date.h>
 
 #include <cstdint>
+#include <map>
 #include <memory>
 #include <optional>
 #include <vector>
@@ -47,12 +48,14 @@ class DayReplay {
   // The day's doses so far (through the last advance_to).
   const dose::DoseAccumulator& doses() const { return accumulator_; }
   std::optional<date::local_days> day() const { return day_; }
-  // Bytes held by the checkpoints and the current state (bounded: 24 checkpoints of one day).
+  // Bytes held by the checkpoints and the current state (bounded: 25 checkpoints of one day),
+  // each a whole accumulator: sums, compensations and layout.
   std::size_t state_bytes() const;
 
   // The day's doses through the stored minutes that start before `until_utc_s` (clamped to the
-  // day). Forward from where it stands; backward from the last checkpoint before `until_utc_s`;
-  // another day starts from its midnight. Throws store::SqliteError.
+  // day), from the furthest state at or before it that still stands: the current one, or a
+  // checkpoint (back, or a jump forward); else midnight. Another day starts from its midnight.
+  // Throws store::SqliteError.
   ReplayPoint advance_to(store::Store& db, date::local_days day, std::int64_t until_utc_s);
 
  private:
@@ -64,7 +67,8 @@ class DayReplay {
   };
 
   DayReplay(std::unique_ptr<exposure::ProfileExposure> exposure);
-  void start_day(date::local_days day);
+  void start_day(date::local_days day);  // another day: its midnight, no checkpoints
+  void reset_to_midnight();              // this day's midnight; the checkpoints stay
   void restore(const Checkpoint& c);
 
   std::unique_ptr<exposure::ProfileExposure> exposure_;
@@ -75,7 +79,8 @@ class DayReplay {
   std::int64_t position_utc_s_ = 0;  // every stored minute starting before this is added
   std::optional<std::int64_t> last_minute_utc_s_;
   std::int64_t minutes_added_ = 0;
-  std::vector<Checkpoint> checkpoints_;  // by at_utc_s, one per hour reached
+  // By at_utc_s: at most one per hour of the day, kept while the stored minutes before it stand.
+  std::map<std::int64_t, Checkpoint> checkpoints_;
 };
 
 }  // namespace uvdose::daemon

@@ -74,6 +74,7 @@ void MinuteLoop::publish_snapshot(const store::MinuteRow& row, double loop_s) {
     const bool posed = rt.last_outcome.period && *rt.last_outcome.period < rt.period_meshes.size();
     ps.posed_mesh = posed ? rt.period_meshes[*rt.last_outcome.period] : rt.mesh;
     ps.posture = posed ? ps.period : "reference";
+    ps.period_meshes = rt.period_meshes;
     s->profiles.push_back(std::move(ps));
   }
   s->active_alerts = alerts_.active();

@@ -47,6 +47,8 @@ struct ProfileSnapshot {
   // posture indoors): what the 3D viewer shows.
   std::shared_ptr<const geometry::Mesh> posed_mesh;
   std::string posture;           // the period whose posture posed_mesh is, or "reference"
+  // Per period of `definition`, the body in its main posture (the viewer's body at a stored minute).
+  std::vector<std::shared_ptr<const geometry::Mesh>> period_meshes;
   double map_scale_max_jm2 = 1;  // top of this profile's colour scale: its hottest vertex, at least one MED
   // The profile as the loop runs it (one object per configuration: a reload makes a new one), so
   // a reader can replay a stored day through the same profile (DayReplay).

@@ -562,7 +562,7 @@ const viewer = (() => {
   // The time slider: minutes since the profile's local midnight (day_start). Live, it follows
   // each new minute; moved back, the doses are the day replayed up to that minute by the server.
   const slider = $('viewer-time');
-  let live = true, slideTimer = null, retryTimer = null, dayStartMs = null, liveMinuteMs = null;
+  let live = true, slideTimer = null, retryTimer = null, retries = 0, dayStartMs = null, liveMinuteMs = null;
   const state = {picks: 0, replays: 0};
 
   function init() {
@@ -667,12 +667,16 @@ const viewer = (() => {
       const name = encodeURIComponent(profile.name);
       const at = live || dayStartMs === null ? '' : '?minute=' + encodeURIComponent(isoMinute(sliderMinuteMs()));
       const r = await fetch(`/api/v1/profiles/${name}/vertex-doses${at}`);
-      if (r.status === 503 && at) {  // another replay is running: try again shortly
+      // Another replay is running (the server says when to come back): try again, a few times.
+      const wait = Number(r.headers.get('Retry-After'));
+      if (r.status === 503 && at && wait > 0 && retries < 10) {
+        retries++;
         $('viewer-time-text').textContent = 'replaying, one moment…';
-        retryTimer = setTimeout(load, 1500);
+        retryTimer = setTimeout(load, 1000 * wait);
         return;
       }
-      if (!r.ok) throw new Error('doses: HTTP ' + r.status);
+      retries = 0;
+      if (!r.ok) throw new Error('doses: ' + ((await r.json().catch(() => ({}))).detail || 'HTTP ' + r.status));
       const d = await r.json();
       if (!body || meshPosture !== d.posture || body.profile !== profile.name) {
         const rm = await fetch(`/api/v1/profiles/${name}/mesh${at}`);
@@ -840,9 +844,26 @@ async function showHistory() {
       // A day of minutes of the station's local day: the UTC days around it, kept by station day.
       const minutes = (await allPages(`/api/v1/history?from=${addDays(day, -1)}&to=${addDays(day, 2)}&limit=1440`, 'minutes'))
           .filter((m) => stationDay(new Date(m.time)) === day);
-      columns = ['time', 'status', 'uvi', 'global_wm2', 'diffuse_wm2', 'direct_normal_wm2'];
+      // The profile's five most exposed zones through the day, minute by minute, replayed by the
+      // server from the stored minutes (the dose from the profile's local midnight to each minute's end).
+      let zoneColumns = [];
+      const zoneAt = new Map();
+      if (profile) {
+        const r = await fetch(`/api/v1/profiles/${encodeURIComponent(profile)}/day-doses?day=${day}&every=1`);
+        if (r.ok) {
+          const dd = await r.json();
+          const last = (z) => dd.total_jm2[z][dd.total_jm2[z].length - 1] || 0;
+          zoneColumns = Object.keys(dd.total_jm2).sort((a, b) => last(b) - last(a)).slice(0, 5);
+          dd.times.forEach((t, i) => zoneAt.set(Date.parse(t) - 60000, zoneColumns.map((z) => dd.total_jm2[z][i])));
+        } else if (r.status !== 400) {  // 400: a day not begun for the profile; anything else is said
+          throw new Error('zone doses: ' + ((await r.json()).detail || 'HTTP ' + r.status));
+        }
+      }
+      columns = ['time', 'status', 'uvi', 'global_wm2', 'diffuse_wm2', 'direct_normal_wm2',
+        ...zoneColumns.map((z) => `${profile} ${zoneName(z)} J/m²`)];
       rows = minutes.map((m) => [localTime(new Date(m.time)), m.status, m.uvi === null ? '' : m.uvi.toFixed(2),
-        m.components.global_wm2.toFixed(4), m.components.diffuse_wm2.toFixed(4), m.components.direct_normal_wm2.toFixed(4)]);
+        m.components.global_wm2.toFixed(4), m.components.diffuse_wm2.toFixed(4), m.components.direct_normal_wm2.toFixed(4),
+        ...(zoneAt.get(m.minute_utc_s * 1000) || zoneColumns.map(() => undefined)).map((v) => (v === undefined ? '' : v.toFixed(1)))]);
       historyView.chart = minutes.map((m) => ({x: localHour(m.minute_utc_s), uvi: m.components.global_wm2 * 40}));
     } else {
       const days = await allPages(`/api/v1/station-days?from=${from}&to=${to}&limit=100`, 'days');

@@ -93,5 +93,31 @@ TEST(ParallelFor, RepeatedCallsReuseTheSameWorkers) {
   EXPECT_LE(new_threads.load() - after_start, 2) << "threads were created by repeated calls";
 }
 
+TEST(ParallelFor, ASerialScopeKeepsTheWorkOnTheCallingThread) {
+  // The HTTP server's replays: their work must stay on the (low-priority) request thread.
+  const auto caller = std::this_thread::get_id();
+  std::atomic<int> elsewhere{0};
+  std::vector<std::size_t> order;
+  {
+    const SerialScope serial;
+    EXPECT_TRUE(SerialScope::active());
+    parallel_for(4096, 4, 16, [&](std::size_t b, std::size_t) {
+      if (std::this_thread::get_id() != caller) elsewhere.fetch_add(1);
+      order.push_back(b);  // no lock needed: one thread
+    });
+  }
+  EXPECT_EQ(elsewhere.load(), 0);
+  ASSERT_EQ(order.size(), 256u);
+  for (std::size_t i = 0; i < order.size(); ++i) EXPECT_EQ(order[i], 16 * i);  // inline, in order
+  EXPECT_FALSE(SerialScope::active());
+  // The scope is the thread's own: another thread sees none.
+  bool other_thread_serial = true;
+  {
+    const SerialScope serial;
+    std::thread([&] { other_thread_serial = SerialScope::active(); }).join();
+  }
+  EXPECT_FALSE(other_thread_serial);
+}
+
 }  // namespace
 }  // namespace uvdose

@@ -219,7 +219,7 @@ def check_time_slider(browser, daemon, artefacts):
           % (seen["zone"], minute, seen["text"], replay["minutes_added"]))
 
 
-def check_history(browser):
+def check_history(browser, daemon):
     """A week from the archive: the station's days (imported) and the live day's zone doses."""
     browser.evaluate("(() => { document.getElementById('history-date').value = '2024-06-21';"
                      " document.getElementById('history-view').value = 'week';"
@@ -249,11 +249,23 @@ def check_history(browser):
                          " document.getElementById('history-form').requestSubmit(); })()" % (day, view))
         return int(browser.wait_for("document.getElementById('history-chart').dataset.points", 60, "the %s view" % view))
 
-    # A day of the archive: its stored minutes (an imported day is whole), a tenth of them in the table.
+    # A day of the archive: its stored minutes (an imported day is whole), a tenth of them in the
+    # table, and the profile's five most exposed zones minute by minute (the day replayed), whose
+    # last minute is the day's stored total.
     minutes = show("day", "2024-06-18")
     assert minutes == 1440, minutes
     shown = browser.evaluate("document.querySelectorAll('#history-table tbody tr').length")
     assert shown == 144, shown
+    csv = browser.evaluate("fetch(document.getElementById('history-csv').href).then((r) => r.text())").splitlines()
+    head = csv[0].split(",")
+    assert len(head) == 11 and head[6].startswith("construction_worker "), head
+    daily = {z["zone"]: z["total_jm2"] for z in
+             daemon.get_json("/api/v1/daily?from=2024-06-18&to=2024-06-18&profile=construction_worker")["doses"]}
+    last = csv[-1].split(",")
+    top = max(daily, key=daily.get)
+    assert abs(float(last[6]) - daily[top]) <= 0.051 and float(last[6]) > 0, (last, top, daily[top])
+    noon = [r.split(",") for r in csv[1:] if r.startswith("12:00,")][0]
+    assert 0 < float(noon[6]) < float(last[6]), (noon, last)
     # The month and the year: every station day with minutes, the imported week and the live day.
     for view in ("month", "year"):
         points = show(view, "2024-06-21")
@@ -375,7 +387,7 @@ def main():
             check_alert_lifecycle(browser, daemon)
             check_viewer(browser, daemon)
             check_time_slider(browser, daemon, artefacts)
-            check_history(browser)
+            check_history(browser, daemon)
             for view, selector in [("alerts-health", "#alerts-title"), ("viewer", "#viewer-title"),
                                    ("history", "#history-title")]:
                 browser.set_viewport(1280, 900)

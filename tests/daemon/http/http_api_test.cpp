@@ -344,6 +344,13 @@ TEST_F(HttpApiTest, TheViewerGetsThePosedMeshAndVertexDoses) {
     expect_problem(unavailable, 503);
     EXPECT_NE(unavailable->body.find("Replay unavailable"), std::string::npos) << unavailable->body;
   }
+  // The history's day of zone doses: the same checks for its day and step.
+  const std::string days = "/api/v1/profiles/gardener/day-doses";
+  for (const char* bad : {"?day=2024-6-21", "?day=", "?day=2024-06-21&every=0", "?day=2024-06-21&every=61",
+                          "?day=2024-06-21&every=1e9"})
+    expect_problem(client_->Get(days + bad), 400);
+  expect_problem(client_->Get(days + "?day=2024-06-21"), 503);  // no definitions to replay with
+  expect_problem(client_->Get("/api/v1/profiles/nobody/day-doses?day=2024-06-21"), 404);
 }
 
 TEST_F(HttpApiTest, StationDaysFollowTheStationsZoneAndArePaged) {

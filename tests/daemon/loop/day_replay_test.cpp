@@ -132,8 +132,8 @@ TEST_F(DayReplayTest, BackThroughACheckpointAndForwardAgainGiveTheBitsOfAReplayF
   ReplayPoint next = r.advance_to(*store_, kDay, t1020 + 60);
   EXPECT_EQ(next.minutes_replayed, 1);
   EXPECT_EQ(bits(r), fresh(t1020 + 60));
-  // And on to noon: the same bits as the first pass.
-  r.advance_to(*store_, kDay, noon);
+  // And on to noon: a jump to the noon checkpoint, kept while going back; the same bits.
+  EXPECT_EQ(r.advance_to(*store_, kDay, noon).minutes_replayed, 0);
   EXPECT_EQ(bits(r), at_noon);
 
   // Back to 09:10 (from the 09:00 checkpoint), in "morning".
@@ -150,8 +150,8 @@ TEST_F(DayReplayTest, BackThroughACheckpointAndForwardAgainGiveTheBitsOfAReplayF
   EXPECT_EQ(r.doses().all_zone_doses().front().mean.total_jm2(), 0.0);
   r.advance_to(*store_, kDay, noon);
   EXPECT_EQ(bits(r), at_noon);
-  // At most one state per hour of the day, and the current one.
-  EXPECT_LE(r.state_bytes(), 25 * r.doses().vertex_count() * 6 * sizeof(double));
+  // One state per hour that added minutes (08:00 to 12:00), and the current one; 62 bytes a vertex.
+  EXPECT_EQ(r.state_bytes(), 6 * r.doses().vertex_count() * 62);
 }
 
 TEST_F(DayReplayTest, AMinuteStoredAfterTheReplayPassedItIsAdded) {
