@@ -293,13 +293,12 @@ void day_doses(BodyCache& cache, ApiState& api, const daemon::Snapshot& s, const
   json times = json::array();
   std::vector<json> series(zones.size(), json::array());
   std::int64_t minutes_added = 0;
-  for (std::int64_t t = span.start_utc_s + every_min * 60;; t += every_min * 60) {
-    const std::int64_t until = std::min(t, end_utc_s);
-    minutes_added = replay->advance_to(*db, day, until).minutes_added;
-    times.push_back(iso(until));
-    for (std::size_t k = 0; k < zones.size(); ++k) series[k].push_back(round_to(replay->doses().zone_dose(zones[k]).mean.total_jm2(), 0.01));
-    if (until >= end_utc_s) break;
-  }
+  // One pass through the day, up to the end of the last minute processed.
+  minutes_added = replay->sweep(*db, day, end_utc_s, every_min * 60, [&](std::int64_t at_utc_s) {
+    times.push_back(iso(at_utc_s));
+    for (std::size_t k = 0; k < zones.size(); ++k)
+      series[k].push_back(round_to(replay->doses().zone_dose(zones[k]).mean.total_jm2(), 0.01));
+  }).minutes_added;
   json by_zone = json::object();
   for (std::size_t k = 0; k < zones.size(); ++k) by_zone[names[zones[k]]] = std::move(series[k]);
   res.set_header("Cache-Control", "no-cache");

@@ -89,6 +89,35 @@ ReplayPoint DayReplay::advance_to(store::Store& db, date::local_days day, std::i
   }
   if (!current_stands) reset_to_midnight();
   ReplayPoint point;
+  forward_to(db, until, point);
+  return finish(point, until);
+}
+
+ReplayPoint DayReplay::sweep(store::Store& db, date::local_days day, std::int64_t until_utc_s, std::int64_t step_s,
+                             const std::function<void(std::int64_t at_utc_s)>& at_each) {
+  if (day_ != day) start_day(day);
+  const std::int64_t end = std::clamp(until_utc_s, span_.start_utc_s, span_.end_utc_s);
+  // From midnight, checked as advance_to checks; then forward only, so the states need no check.
+  ReplayPoint point = advance_to(db, day, span_.start_utc_s);
+  for (std::int64_t t = span_.start_utc_s + std::max<std::int64_t>(step_s, 60); t - step_s < end; t += step_s) {
+    const std::int64_t at = std::min(t, end);
+    forward_to(db, at, point);
+    at_each(at);
+  }
+  return finish(point, end);
+}
+
+ReplayPoint DayReplay::finish(ReplayPoint point, std::int64_t until) const {
+  point.until_utc_s = until;
+  point.last_minute_utc_s = last_minute_utc_s_;
+  point.minutes_added = minutes_added_;
+  // The period of the last minute shown (the minute that starts 60 s before `until`).
+  if (until > span_.start_utc_s)
+    point.period = exposure_->profile().active_period_index(std::chrono::sys_seconds(std::chrono::seconds(until - 60)));
+  return point;
+}
+
+void DayReplay::forward_to(store::Store& db, std::int64_t until, ReplayPoint& point) {
   while (position_utc_s_ < until) {
     // Up to the next whole hour after the day's start (the checkpoints' grid), or `until`.
     const std::int64_t hour_end =
@@ -110,13 +139,6 @@ ReplayPoint DayReplay::advance_to(store::Store& db, date::local_days day, std::i
     if (minutes_added_ > added_before)
       checkpoints_.insert_or_assign(chunk_end, Checkpoint{chunk_end, accumulator_, last_minute_utc_s_, minutes_added_});
   }
-  point.until_utc_s = until;
-  point.last_minute_utc_s = last_minute_utc_s_;
-  point.minutes_added = minutes_added_;
-  // The period of the last minute shown (the minute that starts 60 s before `until`).
-  if (until > span_.start_utc_s)
-    point.period = exposure_->profile().active_period_index(std::chrono::sys_seconds(std::chrono::seconds(until - 60)));
-  return point;
 }
 
 }  // namespace uvdose::daemon

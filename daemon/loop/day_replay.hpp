@@ -6,6 +6,7 @@
 #include <date/date.h>
 
 #include <cstdint>
+#include <functional>
 #include <map>
 #include <memory>
 #include <optional>
@@ -57,6 +58,12 @@ class DayReplay {
   // checkpoint (back, or a jump forward); else midnight. Another day starts from its midnight.
   // Throws store::SqliteError.
   ReplayPoint advance_to(store::Store& db, date::local_days day, std::int64_t until_utc_s);
+  // The day from midnight to `until_utc_s` (clamped to the day) in steps of `step_s` (at least a
+  // minute), calling `at_each` with the end of each step (the last one `until_utc_s`) while
+  // doses() holds the minutes before it: one pass, with no check of the database between steps.
+  // Throws store::SqliteError.
+  ReplayPoint sweep(store::Store& db, date::local_days day, std::int64_t until_utc_s, std::int64_t step_s,
+                    const std::function<void(std::int64_t at_utc_s)>& at_each);
 
  private:
   struct Checkpoint {
@@ -70,6 +77,9 @@ class DayReplay {
   void start_day(date::local_days day);  // another day: its midnight, no checkpoints
   void reset_to_midnight();              // this day's midnight; the checkpoints stay
   void restore(const Checkpoint& c);
+  // Adds the stored minutes of [position, until), checkpointing each hour reached.
+  void forward_to(store::Store& db, std::int64_t until_utc_s, ReplayPoint& point);
+  ReplayPoint finish(ReplayPoint point, std::int64_t until_utc_s) const;
 
   std::unique_ptr<exposure::ProfileExposure> exposure_;
   dose::DoseAccumulator accumulator_;

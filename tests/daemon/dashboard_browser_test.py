@@ -247,7 +247,11 @@ def check_history(browser, daemon):
                          " document.getElementById('history-date').value = '%s';"
                          " document.getElementById('history-view').value = '%s';"
                          " document.getElementById('history-form').requestSubmit(); })()" % (day, view))
-        return int(browser.wait_for("document.getElementById('history-chart').dataset.points", 60, "the %s view" % view))
+        # A day view replays the profile's day: the first replay of a profile fills its direct-beam
+        # tables on one low-priority thread (the test build, a loaded machine: up to minutes).
+        return int(browser.wait_for("document.getElementById('history-chart').dataset.points", 300,
+                                    "the %s view (%s)" % (view, browser.evaluate(
+                                        "document.getElementById('history-range').textContent"))))
 
     # A day of the archive: its stored minutes (an imported day is whole), a tenth of them in the
     # table, and the profile's five most exposed zones minute by minute (the day replayed), whose

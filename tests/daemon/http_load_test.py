@@ -1,14 +1,14 @@
 #!/usr/bin/python3
 """Load on uvdosed's HTTP server: event-stream clients and API pollers (status, current, profiles,
-history, metrics, map.png, the 3D viewer's mesh and vertex-doses, the alert groups) at once for a
-while, against the default simulated station in virtual time. Passes when no request failed, every
+history, metrics, map.png, the 3D viewer's mesh and vertex-doses, the alert groups) and viewers
+dragging the time slider (replays of the stored day) at once for a while, against the default simulated station in virtual time. Passes when no request failed, every
 stream received every minute of the load in order (after the load, each stream is read until it
 has the last minute processed: delivery may lag under load, but nothing may be dropped), and the
 minute loop kept every minute (SQLite holds each minute of the span once, none 'missing'; the loop
 stayed within a bound of the virtual clock and caught up once the load ended). Prints p50/p99
 latency per endpoint and overall, and the loop's mean work per minute before and during the load
 (from /metrics).
-usage: http_load_test.py UVDOSED [--streams N] [--pollers N] [--duration S] [--speed X] [--json FILE]"""
+usage: http_load_test.py UVDOSED [--streams N] [--pollers N] [--sliders N] [--duration S] [--speed X] [--json FILE]"""
 import argparse
 import calendar
 import http.client
@@ -47,6 +47,7 @@ class Results:
         self.stream_short = []    # (stream, last id) for streams that never reached the drain target
         self.drain_target = None  # the last minute id processed during the load, set after it ends
         self.drain = threading.Event()
+        self.replays_busy = 0     # slider requests told to come back (503 with Retry-After)
 
     def record(self, endpoint, seconds):
         with self.lock:
@@ -56,6 +57,39 @@ class Results:
         with self.lock:
             if len(self.errors) < 1000:
                 self.errors.append((endpoint, what))
+
+
+def slider(port, stop, results, seed):
+    """A viewer dragging the time slider: the day replayed to a random stored minute of a random
+    profile, twice a second. The server replays one at a time; "busy" (503 with Retry-After) is
+    an answer, counted apart, after which the client waits as told. Anything else is an error."""
+    rng = random.Random(1000 + seed)
+    while not stop.is_set():
+        profile = rng.choice(PROFILES)
+        c = http.client.HTTPConnection("127.0.0.1", port, timeout=30)
+        try:
+            c.request("GET", "/api/v1/profiles/%s/vertex-doses" % profile)
+            live = json.loads(c.getresponse().read())
+            start = calendar.timegm(time.strptime(live["day_start"], "%Y-%m-%dT%H:%M:%SZ"))
+            now = calendar.timegm(time.strptime(live["minute"], "%Y-%m-%dT%H:%M:%SZ"))
+            minute = time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime(rng.randrange(start, now + 60, 60)))
+            t0 = time.monotonic()
+            c.request("GET", "/api/v1/profiles/%s/vertex-doses?minute=%s" % (profile, minute))
+            r = c.getresponse()
+            body = r.read()
+            if r.status == 200 and json.loads(body)["replayed"]:
+                results.record("vertex-doses?minute", time.monotonic() - t0)
+            elif r.status == 503 and r.getheader("Retry-After"):
+                with results.lock:
+                    results.replays_busy += 1
+                stop.wait(float(r.getheader("Retry-After")))
+            else:
+                results.error("vertex-doses?minute", "HTTP %d %r" % (r.status, body[:120]))
+        except (OSError, http.client.HTTPException, ValueError, KeyError) as e:
+            results.error("vertex-doses?minute", repr(e))
+        finally:
+            c.close()
+        stop.wait(0.5)
 
 
 def poller(port, stop, results, seed):
@@ -202,6 +236,7 @@ def main():
     ap.add_argument("--duration", type=float, default=60)
     ap.add_argument("--speed", type=float, default=60, help="virtual seconds per real second")
     ap.add_argument("--http-threads", type=int, default=16)
+    ap.add_argument("--sliders", type=int, default=2, help="viewers dragging the time slider (replays)")
     ap.add_argument("--max-lag-min", type=float, default=10,
                     help="allowed lag of the loop behind virtual time during the load (ASan build, loaded machine)")
     ap.add_argument("--catch-up-s", type=float, default=60,
@@ -225,6 +260,8 @@ def main():
                 connected.acquire(timeout=60)
             pollers = [threading.Thread(target=poller, args=(daemon.port, stop, results, i), daemon=True)
                        for i in range(a.pollers)]
+            pollers += [threading.Thread(target=slider, args=(daemon.port, stop, results, i), daemon=True)
+                        for i in range(a.sliders)]
             before = daemon.get_json("/api/v1/status")
             work_before = loop_work_s(daemon)
             t_start = time.monotonic()
@@ -292,6 +329,8 @@ def main():
         "samples_per_minute_median": samples[len(samples) // 2] if samples else None,
         "stream_minute_events_min": min(results.stream_minutes) if results.stream_minutes else 0,
         "stream_gaps": len(results.stream_gaps), "streams_short": len(results.stream_short),
+        "sliders": a.sliders, "replays": len(results.latency.get("vertex-doses?minute", [])),
+        "replays_busy": results.replays_busy,
     }
     print(json.dumps(figures, indent=2))
     if a.json:

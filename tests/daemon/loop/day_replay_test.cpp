@@ -150,6 +150,18 @@ TEST_F(DayReplayTest, BackThroughACheckpointAndForwardAgainGiveTheBitsOfAReplayF
   EXPECT_EQ(r.doses().all_zone_doses().front().mean.total_jm2(), 0.0);
   r.advance_to(*store_, kDay, noon);
   EXPECT_EQ(bits(r), at_noon);
+  // The history's sweep: every 10 minutes from midnight to noon in one pass, each step's state
+  // that of a replay from midnight straight to it.
+  int steps = 0;
+  std::vector<std::byte> at_1020;
+  const ReplayPoint swept = r.sweep(*store_, kDay, noon, 600, [&](std::int64_t at) {
+    ++steps;
+    if (at == t1020) at_1020 = bits(r);
+  });
+  EXPECT_EQ(steps, 72);
+  EXPECT_EQ(swept.minutes_added, 270);
+  EXPECT_EQ(at_1020, fresh(t1020));
+  EXPECT_EQ(bits(r), at_noon);
   // One state per hour that added minutes (08:00 to 12:00), and the current one; 62 bytes a vertex.
   EXPECT_EQ(r.state_bytes(), 6 * r.doses().vertex_count() * 62);
 }
