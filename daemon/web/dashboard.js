@@ -24,11 +24,11 @@ let flagLegend = [];
 // One formatter per kind of text and zone: building one per call cost a millisecond each, and the
 // chart asks once per point of the day.
 const formatters = new Map();
-function zoned(options) {
-  const key = JSON.stringify(options) + '|' + stationZone;
+function zoned(options, zone = stationZone) {
+  const key = JSON.stringify(options) + '|' + zone;
   let f = formatters.get(key);
   if (!f) {
-    try { f = new Intl.DateTimeFormat('en-GB', {...options, timeZone: stationZone}); } catch (e) {
+    try { f = new Intl.DateTimeFormat('en-GB', {...options, timeZone: zone}); } catch (e) {
       f = new Intl.DateTimeFormat('en-GB', options);
     }
     formatters.set(key, f);
@@ -639,6 +639,14 @@ const viewer = (() => {
     canvas.dataset.profile = doses.profile;
   }
   const sliderMinuteMs = () => dayStartMs + Number(slider.value) * 60000;
+  // The slider covers the profile's own day, so its times are the profile's clock (named when it
+  // is not the station's).
+  function profileTime(date, withDay) {
+    const zone = (profile && profile.timezone) || stationZone;
+    const o = withDay ? {weekday: 'short', day: 'numeric', month: 'short', hour: '2-digit', minute: '2-digit', hourCycle: 'h23'}
+                      : {hour: '2-digit', minute: '2-digit', hourCycle: 'h23'};
+    return zoned(o, zone).format(date).replace(',', '') + (zone === stationZone ? '' : ` (${zone})`);
+  }
   // ISO 8601 without the milliseconds of toISOString.
   const isoMinute = (ms) => new Date(ms).toISOString().replace(/\.\d{3}Z$/, 'Z');
   function showTime() {
@@ -647,7 +655,7 @@ const viewer = (() => {
     const shown = live ? liveMinuteMs : sliderMinuteMs();
     // The doses are those at the end of the minute shown.
     const replayed = !live && doses && doses.replayed ? `, the day replayed from ${doses.minutes_added} stored minutes` : '';
-    text.textContent = (live ? 'now: ' : '') + localDateTime(new Date(shown + 60000)) + replayed;
+    text.textContent = (live ? 'now: ' : '') + profileTime(new Date(shown + 60000), true) + replayed;
     $('viewer-live').disabled = live;
   }
   function setSliderRange() {
@@ -747,7 +755,7 @@ const viewer = (() => {
       <dt>Reflected</dt><dd class="pick-reflected"></dd><dt>This vertex</dt><dd class="pick-vertex"></dd></dl>`;
     info.querySelector('.pick-zone').textContent = zoneName(z.zone);
     info.querySelector('.pick-when').textContent =
-      replayed ? 'Dose by ' + localTime(new Date(Date.parse(doses.minute) + 60000)) : 'Dose today';
+      replayed ? 'Dose by ' + profileTime(new Date(Date.parse(doses.minute) + 60000), false) : 'Dose today';
     info.querySelector('.pick-dose').textContent = dose(z.total_jm2);
     info.querySelector('.pick-sed').textContent = z.sed.toFixed(2) + ' SED';
     info.querySelector('.pick-med').textContent = z.percent_med.toFixed(0) + ' %';
