@@ -117,11 +117,10 @@ std::optional<std::int64_t> asked_minute(const httplib::Request& req, httplib::R
   return std::chrono::duration_cast<std::chrono::seconds>(s).count();
 }
 
-// The profile's replay advanced to the end of `minute_utc_s` (the caller holds replay_mutex).
+// The profile's replay engine, made for its current definition (the caller holds replay_mutex).
 // Empty after answering the error.
-daemon::DayReplay* replay_at(BodyCache& cache, ApiState& api, const daemon::Snapshot& s, const daemon::ProfileSnapshot& p,
-                             std::int64_t minute_utc_s, daemon::ReplayPoint& point, std::string_view path,
-                             httplib::Response& res) {
+daemon::DayReplay* replay_engine(BodyCache& cache, ApiState& api, const daemon::Snapshot& s,
+                                 const daemon::ProfileSnapshot& p, std::string_view path, httplib::Response& res) {
   if (!api.options.bodies || !p.definition) {
     problem(res, 503, "Replay unavailable", "this server was started without the profiles' bodies", std::string(path));
     return nullptr;
@@ -137,10 +136,6 @@ daemon::DayReplay* replay_at(BodyCache& cache, ApiState& api, const daemon::Snap
     }
     engine = {p.definition, std::move(*made)};
   }
-  auto db = api.reader(res);
-  if (!db) return nullptr;
-  const auto day = p.definition->local_day(std::chrono::sys_seconds(std::chrono::seconds(minute_utc_s)));
-  point = engine.replay->advance_to(*db, day, minute_utc_s + 60);
   return engine.replay.get();
 }
 
@@ -205,9 +200,12 @@ void replayed_doses(BodyCache& cache, ApiState& api, const daemon::Snapshot& s, 
   auto lock = replay_lock(cache, req.path, res);
   if (!lock) return;
   const SerialScope serial;  // the replay stays on this (low-priority) request thread
-  daemon::ReplayPoint point;
-  const auto* replay = replay_at(cache, api, s, p, *minute, point, req.path, res);
+  auto* replay = replay_engine(cache, api, s, p, req.path, res);
   if (!replay) return;
+  auto db = api.reader(res);  // one connection for the replay and the horizontal dose
+  if (!db) return;
+  const auto day = p.definition->local_day(std::chrono::sys_seconds(std::chrono::seconds(*minute)));
+  const daemon::ReplayPoint point = replay->advance_to(*db, day, *minute + 60);
   const dose::DoseAccumulator& doses = replay->doses();
   const std::string local_day = pipeline::day_text(*replay->day());
   std::vector<double> vertex_total(doses.vertex_count());
@@ -226,9 +224,7 @@ void replayed_doses(BodyCache& cache, ApiState& api, const daemon::Snapshot& s, 
   }
   const double scale = local_day == p.local_day ? p.map_scale_max_jm2
                                                 : std::max(render::default_scale_max(vertex_total), p.med_jm2);
-  std::optional<double> horizontal;
-  if (auto db = store::Store::open_read_only(api.options.database_path))
-    horizontal = horizontal_dose_jm2(*db, local_day, p.timezone, point.until_utc_s);
+  const std::optional<double> horizontal = horizontal_dose_jm2(*db, local_day, p.timezone, point.until_utc_s);
   res.set_header("Cache-Control", "no-cache");
   res.set_content(json_text(json{{"profile", p.name},
                                  {"minute", iso(*minute)},
@@ -270,8 +266,7 @@ void day_doses(BodyCache& cache, ApiState& api, const daemon::Snapshot& s, const
   auto lock = replay_lock(cache, req.path, res);
   if (!lock) return;
   const SerialScope serial;  // the replay stays on this (low-priority) request thread
-  daemon::ReplayPoint point;
-  auto* replay = replay_at(cache, api, s, p, span.start_utc_s, point, req.path, res);  // the engine, at the day's start
+  auto* replay = replay_engine(cache, api, s, p, req.path, res);
   if (!replay) return;
   std::vector<std::uint16_t> zones;
   const auto& names = replay->doses().layout().zone_names;
@@ -292,9 +287,8 @@ void day_doses(BodyCache& cache, ApiState& api, const daemon::Snapshot& s, const
   if (!db) return;
   json times = json::array();
   std::vector<json> series(zones.size(), json::array());
-  std::int64_t minutes_added = 0;
   // One pass through the day, up to the end of the last minute processed.
-  minutes_added = replay->sweep(*db, day, end_utc_s, every_min * 60, [&](std::int64_t at_utc_s) {
+  const std::int64_t minutes_added = replay->sweep(*db, day, end_utc_s, every_min * 60, [&](std::int64_t at_utc_s) {
     times.push_back(iso(at_utc_s));
     for (std::size_t k = 0; k < zones.size(); ++k)
       series[k].push_back(round_to(replay->doses().zone_dose(zones[k]).mean.total_jm2(), 0.01));

@@ -30,6 +30,11 @@ START = "2024-06-21T07:00:00Z"  # 09:00 local: every profile's dose grows, so ev
 PROFILES = ["construction_worker", "gardener", "office_lunch_break", "beach_leisure", "mountain_guide_snow"]
 
 
+def unix_of(iso):
+    """Unix seconds of the daemon's ISO 8601 UTC text (2024-06-21T07:00:00Z)."""
+    return calendar.timegm(time.strptime(iso, "%Y-%m-%dT%H:%M:%SZ"))
+
+
 def percentile(sorted_values, q):
     if not sorted_values:
         return float("nan")
@@ -70,8 +75,8 @@ def slider(port, stop, results, seed):
         try:
             c.request("GET", "/api/v1/profiles/%s/vertex-doses" % profile)
             live = json.loads(c.getresponse().read())
-            start = calendar.timegm(time.strptime(live["day_start"], "%Y-%m-%dT%H:%M:%SZ"))
-            now = calendar.timegm(time.strptime(live["minute"], "%Y-%m-%dT%H:%M:%SZ"))
+            start = unix_of(live["day_start"])
+            now = unix_of(live["minute"])
             minute = time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime(rng.randrange(start, now + 60, 60)))
             t0 = time.monotonic()
             c.request("GET", "/api/v1/profiles/%s/vertex-doses?minute=%s" % (profile, minute))
@@ -281,7 +286,7 @@ def main():
             for t in pollers:
                 t.join(timeout=60)
             # Every stream must now get every minute up to the last one processed in the load.
-            results.drain_target = int(calendar.timegm(time.strptime(after["last_minute"], "%Y-%m-%dT%H:%M:%SZ")))
+            results.drain_target = int(unix_of(after["last_minute"]))
             results.drain.set()
             for t in threads:
                 t.join(timeout=90)  # a stream wakes at the next event or keep-alive (<= 15 s)

@@ -11,7 +11,7 @@
 #include <filesystem>
 
 #include "daemon/loop/minute_row.hpp"
-#include "engine/exposure/mannequin_provider.hpp"
+#include "tests/daemon/loop/loop_test_support.hpp"
 
 namespace uvdose::daemon {
 namespace {
@@ -54,12 +54,7 @@ class DayReplayTest : public ::testing::Test {
     auto profile = profile::parse_profile(kProfile, "walker.toml");
     ASSERT_TRUE(profile) << profile.message();
     profile_ = *profile;
-    exposure::MannequinBodySettings body;
-    body.resolution = "coarse";
-    body.visibility.directions = 32;
-    body.visibility.threads = 1;
-    body.visibility.cache_dir = (dir_ / "cache").string();
-    auto provider = exposure::mannequin_body_provider(body);
+    auto provider = testing::small_body_provider(dir_ / "cache");
     ASSERT_TRUE(provider) << provider.message();
     provider_ = *provider;
   }

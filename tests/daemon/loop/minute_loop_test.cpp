@@ -16,7 +16,7 @@
 #include "daemon/loop/day_replay.hpp"
 #include "daemon/loop/minute_loop.hpp"
 #include "daemon/store/minute_journal.hpp"
-#include "engine/exposure/mannequin_provider.hpp"
+#include "tests/daemon/loop/loop_test_support.hpp"
 
 namespace uvdose::daemon {
 namespace {
@@ -87,12 +87,7 @@ class MinuteLoopTest : public ::testing::Test {
     auto store = store::Store::open(config_.storage.database);
     ASSERT_TRUE(store) << store.message();
     store_ = std::make_unique<store::Store>(std::move(*store));
-    exposure::MannequinBodySettings body;
-    body.resolution = "coarse";
-    body.visibility.directions = 32;
-    body.visibility.threads = 1;
-    body.visibility.cache_dir = (dir_ / "cache").string();
-    auto provider = exposure::mannequin_body_provider(body);
+    auto provider = testing::small_body_provider(dir_ / "cache");
     ASSERT_TRUE(provider) << provider.message();
     provider_ = *provider;
     loop_ = std::make_unique<MinuteLoop>(config_, clock_, *store_, provider_, snapshots_, nullptr);
