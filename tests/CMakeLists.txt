@@ -22,6 +22,7 @@ function(uvdose_gtest name)
                              UVDOSE_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
                              UVDOSE_ARTEFACT_DIR="${CMAKE_BINARY_DIR}/artefacts")
   target_precompile_headers(${name} REUSE_FROM uvdose_test_pch)
+  target_compile_options(${name} PRIVATE ${uvdose_test_code_flags})
   if(T_ENVIRONMENT)
     gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS unit TIMEOUT ${T_TIMEOUT}
                          ENVIRONMENT "${T_ENVIRONMENT}")
@@ -30,8 +31,18 @@ function(uvdose_gtest name)
   endif()
 endfunction()
 
+# The test code itself (not the libraries it tests, which keep the tree's -O1) is compiled at -O0
+# in the fast test tree: it is mostly GoogleTest macros and fixtures, where the optimiser spends
+# about half of each unit's compile time for no run time the suite can see (docs/performance.md,
+# "The test loop"). The precompiled header must be built with the same -O as its users.
+set(uvdose_test_code_flags "")
+if(UVDOSE_FAST_TEST_BUILD)
+  set(uvdose_test_code_flags -O0)
+endif()
+
 # The heavy headers of the tests, compiled once and shared by every test executable.
 add_library(uvdose_test_pch OBJECT pch/test_pch.cpp)
+target_compile_options(uvdose_test_pch PRIVATE ${uvdose_test_code_flags})
 target_link_libraries(uvdose_test_pch PRIVATE GTest::gtest nlohmann_json::nlohmann_json spdlog::spdlog fmt::fmt)
 target_compile_definitions(uvdose_test_pch PRIVATE UVDOSE_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data"
                            UVDOSE_SOURCE_DIR="${PROJECT_SOURCE_DIR}"

@@ -64,10 +64,12 @@ port = 0
     return path
 
 
-def start_daemon(uvdosed, config, start, until, speed, extra_args=()):
+def start_daemon(uvdosed, config, start, until, speed, extra_args=(), output=subprocess.PIPE):
+    """`output`: where its log goes; a file for a daemon nobody reads while it runs (a pipe left
+    unread fills and stalls it)."""
     args = [uvdosed, "--config", config, "--clock", "simulated", "--speed", str(speed),
             "--start", start, "--until", until] + list(extra_args)
-    return subprocess.Popen(args, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+    return subprocess.Popen(args, stdout=output, stderr=subprocess.STDOUT, text=True)
 
 
 def run_daemon(uvdosed, config, start, until, speed, timeout_s=600, extra_args=()):

@@ -3,7 +3,9 @@
 of an uninterrupted run, and no minute may be missing or counted twice (DESIGN.md section 6).
 The simulated logger refreshes its registers once a minute and the daemon polls at the middle of
 the minute, so both runs read the same values while a poll is served within 30 virtual seconds
-(40 ms real at speed 750)."""
+(40 ms real at speed 750). The uninterrupted reference runs beside the killed runs, not before them:
+a daemon at 750x uses about a tenth of one core (8.6 s of CPU over its 117 s day), so two leave the
+machine as idle as one does, and the test takes one simulated day instead of two."""
 import os
 import random
 import signal
@@ -24,32 +26,42 @@ def main():
     with tempfile.TemporaryDirectory(prefix="uvdose_kill_") as d:
         ref_dir = os.path.join(d, "reference")
         os.mkdir(ref_dir)
-        cfg = h.write_station(ref_dir)
-        rc, out = h.run_daemon(uvdosed, cfg, START, UNTIL, SPEED)
-        assert rc == 0, out
+        reference_log = open(os.path.join(ref_dir, "uvdosed.log"), "w+")
+        reference_daemon = h.start_daemon(uvdosed, h.write_station(ref_dir), START, UNTIL, SPEED,
+                                          output=reference_log)
+
+        try:
+            kill_dir = os.path.join(d, "killed")
+            os.mkdir(kill_dir)
+            cfg = h.write_station(kill_dir)
+            db = os.path.join(kill_dir, "uvdose.db")
+            day_real_s = 86400.0 / SPEED
+            kills = 0
+            while True:
+                p = h.start_daemon(uvdosed, cfg, START, UNTIL, SPEED)
+                if kills < KILLS:
+                    # Anywhere in the part of the day still to run, start-up included.
+                    time.sleep(rng.uniform(0.05, day_real_s / (KILLS - kills + 1)))
+                    if p.poll() is None:
+                        p.send_signal(signal.SIGKILL)
+                        p.communicate()
+                        kills += 1
+                        continue
+                out, _ = p.communicate(timeout=600)
+                assert p.returncode == 0, out
+                if kills >= KILLS:
+                    break
+            reference_daemon.wait(timeout=600)
+        finally:
+            if reference_daemon.poll() is None:  # a failed killed run must not leave it running
+                reference_daemon.kill()
+                reference_daemon.wait()
+            reference_log.seek(0)
+            reference_out = reference_log.read()
+            reference_log.close()
+        assert reference_daemon.returncode == 0, reference_out
         reference = h.daily_doses(os.path.join(ref_dir, "uvdose.db"), DAY)
         assert reference and max(v[3] for v in reference.values()) > 100, reference
-
-        kill_dir = os.path.join(d, "killed")
-        os.mkdir(kill_dir)
-        cfg = h.write_station(kill_dir)
-        db = os.path.join(kill_dir, "uvdose.db")
-        day_real_s = 86400.0 / SPEED
-        kills = 0
-        while True:
-            p = h.start_daemon(uvdosed, cfg, START, UNTIL, SPEED)
-            if kills < KILLS:
-                # Anywhere in the part of the day still to run, start-up included.
-                time.sleep(rng.uniform(0.05, day_real_s / (KILLS - kills + 1)))
-                if p.poll() is None:
-                    p.send_signal(signal.SIGKILL)
-                    p.communicate()
-                    kills += 1
-                    continue
-            out, _ = p.communicate(timeout=600)
-            assert p.returncode == 0, out
-            if kills >= KILLS:
-                break
         n, distinct = h.db_rows(db, "SELECT count(*), count(DISTINCT minute_utc) FROM minute")[0]
         first, last = h.db_rows(db, "SELECT min(minute_utc), max(minute_utc) FROM minute")[0]
         assert n == distinct == 1440 and last - first == 1439 * 60, (n, distinct, first, last)
