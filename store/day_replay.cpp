@@ -20,17 +20,19 @@ DaySpan local_day_span(const profile::Profile& profile, date::local_days day) {
 }
 
 Result<std::unique_ptr<DayReplay>> DayReplay::create(const profile::Profile& profile, exposure::BodyProvider provider,
-                                                     double direct_table_step_deg, sky::SkyModel sky_model) {
+                                                     double direct_table_step_deg, sky::SkyModel sky_model,
+                                                     std::optional<pipeline::BudgetInputs> budget) {
   // No per-minute zone increments: only the accumulators are read.
   auto pe = exposure::ProfileExposure::create(
       profile, std::move(provider),
       {.report_increments = false, .direct_table_step_deg = direct_table_step_deg, .sky_model = sky_model});
   if (!pe) return pe.error();
-  return std::unique_ptr<DayReplay>(new DayReplay(std::make_unique<exposure::ProfileExposure>(std::move(*pe))));
+  return std::unique_ptr<DayReplay>(new DayReplay(std::make_unique<exposure::ProfileExposure>(std::move(*pe)), std::move(budget)));
 }
 
-DayReplay::DayReplay(std::unique_ptr<exposure::ProfileExposure> exposure)
-    : exposure_(std::move(exposure)), accumulator_(exposure_->new_accumulator()) {
+DayReplay::DayReplay(std::unique_ptr<exposure::ProfileExposure> exposure, std::optional<pipeline::BudgetInputs> budget)
+    : exposure_(std::move(exposure)), accumulator_(exposure_->new_accumulator()), budget_inputs_(std::move(budget)) {
+  if (budget_inputs_) budget_.emplace(budget_inputs_->settings);
   lane_.exposure = exposure_.get();
   lane_.daily = &accumulator_;
 }
@@ -53,6 +55,7 @@ void DayReplay::start_day(date::local_days day) {
 void DayReplay::reset_to_midnight() {
   accumulator_.reset();
   ambient_.reset();
+  if (budget_) budget_->reset();
   position_utc_s_ = span_.start_utc_s;
   last_minute_utc_s_.reset();
   minutes_added_ = 0;
@@ -61,6 +64,7 @@ void DayReplay::reset_to_midnight() {
 void DayReplay::restore(const Checkpoint& c) {
   accumulator_ = c.doses;
   ambient_ = c.ambient;
+  budget_ = c.budget;
   position_utc_s_ = c.at_utc_s;
   last_minute_utc_s_ = c.last_minute_utc_s;
   minutes_added_ = c.minutes_added;
@@ -129,6 +133,8 @@ void DayReplay::forward_to(store::Store& db, std::int64_t until, ReplayPoint& po
       const pipeline::PreparedMinute minute = stored_prepared_minute(row);
       const auto step = pipeline::MinutePipeline::add(lane_, minute);
       ambient_.add_minute(pipeline::horizontal_global_wm2(minute), step.outcome.dosed);
+      if (budget_)
+        pipeline::add_to_day_budget(*budget_, minute, exposure_->profile(), step.outcome.period, budget_inputs_->station_albedo);
       last_minute_utc_s_ = row.minute_utc_s;
       ++minutes_added_;
       ++point.minutes_replayed;
@@ -140,7 +146,7 @@ void DayReplay::forward_to(store::Store& db, std::int64_t until, ReplayPoint& po
     const auto before = checkpoints_.lower_bound(chunk_end);
     const std::int64_t added_before = before == checkpoints_.begin() ? 0 : std::prev(before)->second.minutes_added;
     if (minutes_added_ > added_before)
-      checkpoints_.insert_or_assign(chunk_end, Checkpoint{chunk_end, accumulator_, ambient_, last_minute_utc_s_, minutes_added_});
+      checkpoints_.insert_or_assign(chunk_end, Checkpoint{chunk_end, accumulator_, ambient_, budget_, last_minute_utc_s_, minutes_added_});
   }
 }
 

@@ -17,6 +17,7 @@
 #include "engine/dose/accumulator.hpp"
 #include "engine/dose/ambient_dose.hpp"
 #include "engine/exposure/profile_exposure.hpp"
+#include "engine/pipeline/minute_budget.hpp"
 #include "engine/pipeline/minute_pipeline.hpp"
 #include "engine/profile/profile.hpp"
 
@@ -43,9 +44,11 @@ class DayReplay {
 
   // The profile's bodies through `provider` (shared with the loop: the posed bodies are built
   // once), with the loop's direct-beam table step and sky model so the sums agree with the loop's.
+  // With `budget` (the loop's own inputs) the replay keeps the day's uncertainty budget too.
   static Result<std::unique_ptr<DayReplay>> create(const profile::Profile& profile, exposure::BodyProvider provider,
                                                    double direct_table_step_deg,
-                                                   sky::SkyModel sky_model = sky::SkyModel::isotropic);
+                                                   sky::SkyModel sky_model = sky::SkyModel::isotropic,
+                                                   std::optional<pipeline::BudgetInputs> budget = std::nullopt);
 
   const exposure::ProfileExposure& exposure() const { return *exposure_; }
   // The day's doses so far (through the last advance_to).
@@ -53,6 +56,10 @@ class DayReplay {
   // The ambient of the same minutes: horizontal global over those the profile was outdoors, and
   // over all of them (the denominator of each zone's exposure ratio).
   const dose::AmbientDose& ambient() const { return ambient_; }
+  // The uncertainty budget of the same minutes (null when made without budget inputs): a zone's
+  // U95 is budget()->zone(doses().zone_dose(i).mean), as the loop computes it.
+  const dose::DayBudget* budget() const { return budget_ ? &*budget_ : nullptr; }
+  const std::optional<pipeline::BudgetInputs>& budget_inputs() const { return budget_inputs_; }
   std::optional<date::local_days> day() const { return day_; }
   // Bytes held by the checkpoints and the current state (bounded: 25 checkpoints of one day),
   // each a whole accumulator: sums, compensations and layout.
@@ -75,11 +82,12 @@ class DayReplay {
     std::int64_t at_utc_s = 0;  // the state holds every minute starting before this
     dose::DoseAccumulator doses;
     dose::AmbientDose ambient;
+    std::optional<dose::DayBudget> budget;
     std::optional<std::int64_t> last_minute_utc_s;
     std::int64_t minutes_added = 0;
   };
 
-  DayReplay(std::unique_ptr<exposure::ProfileExposure> exposure);
+  DayReplay(std::unique_ptr<exposure::ProfileExposure> exposure, std::optional<pipeline::BudgetInputs> budget);
   void start_day(date::local_days day);  // another day: its midnight, no checkpoints
   void reset_to_midnight();              // this day's midnight; the checkpoints stay
   void restore(const Checkpoint& c);
@@ -90,6 +98,8 @@ class DayReplay {
   std::unique_ptr<exposure::ProfileExposure> exposure_;
   dose::DoseAccumulator accumulator_;
   dose::AmbientDose ambient_;
+  std::optional<pipeline::BudgetInputs> budget_inputs_;
+  std::optional<dose::DayBudget> budget_;
   pipeline::ProfileLane lane_;
   std::optional<date::local_days> day_;
   DaySpan span_;

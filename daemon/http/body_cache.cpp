@@ -21,17 +21,18 @@ Result<daemon::DayReplay*> BodyCache::engine(const std::string& profile,
                                              const std::shared_ptr<const profile::Profile>& definition,
                                              const exposure::BodyProvider& bodies, double direct_table_step_deg,
                                              sky::SkyModel sky_model,
-                                             const std::function<bool(const std::string&)>& configured) {
+                                             const std::function<bool(const std::string&)>& configured,
+                                             const std::optional<pipeline::BudgetInputs>& budget) {
   // Engines of profiles a reload removed go (each holds up to a day of checkpoints).
   std::erase_if(engines_, [&](const Engine& e) { return !configured(e.profile); });
   auto it = std::find_if(engines_.begin(), engines_.end(), [&](const Engine& e) { return e.profile == profile; });
-  if (it != engines_.end() && it->definition == definition && it->sky_model == sky_model && it->replay) {
+  if (it != engines_.end() && it->definition == definition && it->sky_model == sky_model && it->budget == budget && it->replay) {
     engines_.splice(engines_.begin(), engines_, it);  // most recently used
   } else {
     if (it != engines_.end()) engines_.erase(it);  // made for an earlier definition
-    auto made = daemon::DayReplay::create(*definition, bodies, direct_table_step_deg, sky_model);
+    auto made = daemon::DayReplay::create(*definition, bodies, direct_table_step_deg, sky_model, budget);
     if (!made) return make_error(made.message());
-    engines_.push_front(Engine{profile, definition, sky_model, std::move(*made)});
+    engines_.push_front(Engine{profile, definition, sky_model, budget, std::move(*made)});
   }
   trim(profile);
   return engines_.front().replay.get();

@@ -44,10 +44,12 @@ class BodyCache {
 
   // The profile's replay engine for this definition of it (a reload makes another), made when
   // absent or stale; then the least recently used others beyond the bounds are dropped, and so
-  // are those of profiles `configured` says no longer exist. The caller holds the replay gate.
+  // are those of profiles `configured` says no longer exist. With `budget` (the loop's inputs) the
+  // replay keeps the day's uncertainty budget; other inputs make another. The caller holds the replay gate.
   Result<daemon::DayReplay*> engine(const std::string& profile, const std::shared_ptr<const profile::Profile>& definition,
                                     const exposure::BodyProvider& bodies, double direct_table_step_deg,
-                                    sky::SkyModel sky_model, const std::function<bool(const std::string&)>& configured);
+                                    sky::SkyModel sky_model, const std::function<bool(const std::string&)>& configured,
+                                    const std::optional<pipeline::BudgetInputs>& budget = std::nullopt);
   // After a replay moved on (its checkpoints grew): drops others until the bounds hold again.
   void trim(const std::string& in_use);
   struct EngineUse {
@@ -69,6 +71,7 @@ class BodyCache {
     std::string profile;
     std::shared_ptr<const profile::Profile> definition;
     sky::SkyModel sky_model;  // the loop's when made: a replay sums as the loop does
+    std::optional<pipeline::BudgetInputs> budget;  // likewise its uncertainty budget
     std::unique_ptr<daemon::DayReplay> replay;
   };
 

@@ -106,7 +106,7 @@ daemon::DayReplay* replay_engine(ApiState& api, const daemon::Snapshot& s, const
     return nullptr;
   }
   auto made = api.bodies.engine(p.name, p.definition, api.options.bodies, s.direct_table_step_deg, s.sky_model,
-                                [&s](const std::string& name) { return find_profile(s, name) != nullptr; });
+                                [&s](const std::string& name) { return find_profile(s, name) != nullptr; }, s.budget_inputs);
   if (!made) {
     problem(res, 500, "Replay failed", "profile " + p.name + ": " + made.message(), path);
     return nullptr;
@@ -158,6 +158,8 @@ void replayed_doses(ApiState& api, const daemon::Snapshot& s, const daemon::Prof
   for (double v : vertex_total) totals.push_back(round_to(v, 0.01));
   for (const auto& z : doses.all_zone_doses()) {
     const double total = z.mean.total_jm2();
+    // The replay's budget over the same minutes: the loop's U95 of this dose, to the bit.
+    const dose::ZoneUncertainty u = replay->budget()->zone(z.mean);
     zones.push_back({{"zone", z.zone},
                      {"direct_jm2", z.mean.direct_jm2},
                      {"diffuse_jm2", z.mean.diffuse_jm2},
@@ -165,7 +167,9 @@ void replayed_doses(ApiState& api, const daemon::Snapshot& s, const daemon::Prof
                      {"total_jm2", total},
                      {"sed", dose::jm2_to_sed(total)},
                      {"percent_med", dose::percent_of_med(total, p.skin_type)},
-                     {"exposure_ratio", exposure_ratio_json(total, replay->ambient().outdoor_jm2())}});
+                     {"exposure_ratio", exposure_ratio_json(total, replay->ambient().outdoor_jm2())},
+                     {"u_jm2", u.u_jm2()},
+                     {"U95_jm2", u.U95_jm2()}});
   }
   const double scale = local_day == p.local_day ? p.map_scale_max_jm2
                                                 : std::max(render::default_scale_max(vertex_total), p.med_jm2);
@@ -233,6 +237,7 @@ void day_doses(ApiState& api, const daemon::Snapshot& s, const daemon::ProfileSn
   if (!db) return;
   json times = json::array(), ambient_outdoor = json::array(), ambient_day = json::array();
   std::vector<json> series(zones.size(), json::array()), ratios(zones.size(), json::array());
+  std::vector<json> u_series(zones.size(), json::array()), U95_series(zones.size(), json::array());
   // One pass through the day, up to the end of the last minute processed.
   const std::int64_t minutes_added = replay->sweep(*db, day, end_utc_s, every_min * 60, [&](std::int64_t at_utc_s) {
     times.push_back(iso(at_utc_s));
@@ -240,16 +245,22 @@ void day_doses(ApiState& api, const daemon::Snapshot& s, const daemon::ProfileSn
     ambient_outdoor.push_back(round_to(ambient.outdoor_jm2(), 0.01));
     ambient_day.push_back(round_to(ambient.all_day_jm2(), 0.01));
     for (std::size_t k = 0; k < zones.size(); ++k) {
-      const double total = replay->doses().zone_dose(zones[k]).mean.total_jm2();
+      const dose::ComponentDoses mean = replay->doses().zone_dose(zones[k]).mean;
+      const double total = mean.total_jm2();
       series[k].push_back(round_to(total, 0.01));
       ratios[k].push_back(exposure_ratio_json(total, ambient.outdoor_jm2()));  // unrounded doses: the exact ratio
+      const dose::ZoneUncertainty u = replay->budget()->zone(mean);
+      u_series[k].push_back(round_to(u.u_jm2(), 0.01));
+      U95_series[k].push_back(round_to(u.U95_jm2(), 0.01));
     }
   }).minutes_added;
   api.bodies.trim(p.name);  // its checkpoints grew: the others make room
-  json by_zone = json::object(), ratio_by_zone = json::object();
+  json by_zone = json::object(), ratio_by_zone = json::object(), u_by_zone = json::object(), U95_by_zone = json::object();
   for (std::size_t k = 0; k < zones.size(); ++k) {
     by_zone[names[zones[k]]] = std::move(series[k]);
     ratio_by_zone[names[zones[k]]] = std::move(ratios[k]);
+    u_by_zone[names[zones[k]]] = std::move(u_series[k]);
+    U95_by_zone[names[zones[k]]] = std::move(U95_series[k]);
   }
   res.set_header("Cache-Control", "no-cache");
   res.set_content(json_text(json{{"profile", p.name},
@@ -261,7 +272,9 @@ void day_doses(ApiState& api, const daemon::Snapshot& s, const daemon::ProfileSn
                                  {"total_jm2", by_zone},
                                  {"ambient_outdoor_jm2", ambient_outdoor},
                                  {"ambient_day_jm2", ambient_day},
-                                 {"exposure_ratio", ratio_by_zone}}),
+                                 {"exposure_ratio", ratio_by_zone},
+                                 {"u_jm2", u_by_zone},
+                                 {"U95_jm2", U95_by_zone}}),
                   "application/json");
 }
 

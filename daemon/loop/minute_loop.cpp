@@ -16,6 +16,7 @@
 #include "drivers/clock.hpp"
 #include "engine/geometry/body_posture.hpp"
 #include "engine/sky/derive.hpp"
+#include "store/day_replay.hpp"  // local_day_span
 
 namespace uvdose::daemon {
 namespace {
@@ -114,7 +115,8 @@ Status MinuteLoop::build_profiles(std::map<std::string, std::unique_ptr<dose::Do
       rt.period_meshes.emplace_back(body, &body->mesh());  // shares the posed body, copies nothing
     }
     rt.accumulator = std::make_unique<dose::DoseAccumulator>(rt.exposure->new_accumulator());
-    rt.budget = std::make_unique<dose::DayBudget>(config::budget_settings(config_));
+    rt.budget_inputs = {config::budget_settings(config_), config_.sky.albedo};
+    rt.budget = std::make_unique<dose::DayBudget>(rt.budget_inputs.settings);
     // Alert rules must name zones the body has.
     for (const auto& rule : config_.alerts) {
       if (rule.kind != config::AlertKind::dose || rule.zone == "*") continue;
@@ -142,6 +144,18 @@ Status MinuteLoop::build_profiles(std::map<std::string, std::unique_ptr<dose::Do
       if (old.ref.profile.timezone != rt.ref.profile.timezone) continue;
       rt.lane.day = old.lane.day;
       rt.ambient = old.ambient;
+      // The day's budget goes on when its inputs did not change; else today's stored minutes
+      // make it again with the new ones (as a replay of the day, made with them, sums it).
+      if (old.budget_inputs == rt.budget_inputs) {
+        rt.budget = std::move(old.budget);
+        rt.last_U95_jm2 = std::move(old.last_U95_jm2);
+      } else if (rt.lane.day) {
+        try {
+          rebuild_day_budget(rt, local_day_span(rt.ref.profile, *rt.lane.day).start_utc_s);
+        } catch (const store::SqliteError& e) {  // the budget then holds the minutes from here on
+          spdlog::warn("profile {}: today's uncertainty budget not rebuilt: {}", rt.ref.name, e.what());
+        }
+      }
       rt.recent_increment_jm2 = std::move(old.recent_increment_jm2);
       rt.last_total_jm2 = std::move(old.last_total_jm2);
     }
@@ -369,9 +383,7 @@ void MinuteLoop::add_to_profiles(const store::MinuteRow& row, const pipeline::Pr
     });
     rt.last_outcome = step.outcome;
     rt.ambient.add_minute(pipeline::horizontal_global_wm2(minute), step.outcome.dosed);
-    if (step.outcome.dosed)
-      rt.budget->add_minute(pipeline::budget_minute(minute, rt.ref.profile, *step.outcome.period, config_.sky.albedo),
-                            exposure::ProfileExposure::kMinuteS);
+    pipeline::add_to_day_budget(*rt.budget, minute, rt.ref.profile, step.outcome.period, rt.budget_inputs.station_albedo);
     const std::string day = pipeline::day_text(step.day);
     const std::string& zone_name = rt.ref.profile.timezone;
     for (const auto& z : rt.accumulator->all_zone_doses()) {

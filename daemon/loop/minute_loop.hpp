@@ -31,6 +31,7 @@
 #include "engine/dose/accumulator.hpp"
 #include "engine/dose/ambient_dose.hpp"
 #include "engine/exposure/profile_exposure.hpp"
+#include "engine/pipeline/minute_budget.hpp"
 #include "engine/pipeline/minute_pipeline.hpp"
 
 namespace uvdose::daemon {
@@ -82,8 +83,10 @@ class MinuteLoop {
     std::int64_t saved_minute_utc_s = std::numeric_limits<std::int64_t>::min() / 2;  // last checkpoint's minute
     std::map<std::string, std::deque<double>> recent_increment_jm2;  // per zone, last minutes
     std::map<std::string, double> last_total_jm2;
-    // Today's uncertainty budget (restarts with the process or a reload: its relative terms hold
-    // from the minutes it saw) and each zone's U95 of last_total_jm2, for alerts `on = "upper"`.
+    // Today's uncertainty budget over the same minutes as `accumulator` (a restart, or a reload
+    // that changes its inputs, rebuilds it from today's stored minutes: what DayReplay sums too)
+    // and each zone's U95 of last_total_jm2, for alerts `on = "upper"` and the daily rows.
+    pipeline::BudgetInputs budget_inputs;
     std::unique_ptr<dose::DayBudget> budget;
     std::map<std::string, double> last_U95_jm2;
     exposure::MinuteOutcome last_outcome;
@@ -108,6 +111,8 @@ class MinuteLoop {
   void publish_snapshot(const store::MinuteRow& row, double loop_s);
   void evaluate_alerts(const store::MinuteRow& row);
   void restore_states();
+  // Today's budget of `rt` from its stored minutes since `day_start_utc_s` (recovery, a reload).
+  void rebuild_day_budget(ProfileRuntime& rt, std::int64_t day_start_utc_s);
   void replay_stored_minutes();
   void backfill_missing(UtcMillis until);
   std::string station_day_of(UtcMillis minute) const;

@@ -130,6 +130,7 @@ void MinuteLoop::replay_stored_minutes() {
                             !(minute.components.flags & sky::kFlagMissing);
       rt.ambient.add_minute(pipeline::horizontal_global_wm2(minute), outdoors);
     }
+    rebuild_day_budget(rt, today_start_s);
     if (!rows.empty()) spdlog::info("profile {}: replayed {} stored minute(s)", rt.ref.name, rows.size());
     // The next minute's increment is measured from today's restored total, not from zero (the
     // first rate after a restart was once the whole day's dose per minute).
@@ -137,6 +138,21 @@ void MinuteLoop::replay_stored_minutes() {
     rt.recent_increment_jm2.clear();
     for (const auto& z : rt.accumulator->all_zone_doses()) rt.last_total_jm2[z.zone] = z.mean.total_jm2();
   }
+}
+
+// The budget is not in the checkpoint either: today's from its midnight, out of the stored rows
+// through the loop's own step (pipeline::add_to_day_budget), in time order as the loop added them.
+void MinuteLoop::rebuild_day_budget(ProfileRuntime& rt, std::int64_t day_start_utc_s) {
+  const profile::Profile& prof = rt.ref.profile;
+  rt.budget->reset();
+  for (const auto& row : store_.minutes(day_start_utc_s, to_unix_whole_seconds(next_minute_))) {
+    if (row.status == store::MinuteStatus::missing) continue;
+    const pipeline::PreparedMinute minute = stored_prepared_minute(row);
+    pipeline::add_to_day_budget(*rt.budget, minute, prof, prof.active_period_index(minute.minute_start_utc),
+                                rt.budget_inputs.station_albedo);
+  }
+  rt.last_U95_jm2.clear();
+  for (const auto& z : rt.accumulator->all_zone_doses()) rt.last_U95_jm2[z.zone] = rt.budget->zone(z.mean).U95_jm2();
 }
 
 // The minutes uvdosed was not running are stored as missing (with their sun), up to a limit:

@@ -26,6 +26,7 @@ void fill_station(Snapshot& s, const config::DaemonConfig& config, const drivers
     if (rule.until == config::AlertLifetime::acknowledged) s.sticky_alert_rules.push_back(rule.name);
   s.direct_table_step_deg = config.engine.direct_table_step_deg;
   s.sky_model = config.sky.model;  // the replays' sky, the loop's
+  s.budget_inputs = {config::budget_settings(config), config.sky.albedo};  // and their budget's
 }
 
 }  // namespace

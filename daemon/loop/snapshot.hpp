@@ -14,6 +14,7 @@
 
 #include "daemon/loop/instrument_poller.hpp"
 #include "engine/dose/ambient_dose.hpp"
+#include "engine/pipeline/minute_budget.hpp"
 #include "engine/sky/sky_model.hpp"
 #include "store/store.hpp"
 #include "engine/geometry/mesh.hpp"
@@ -76,6 +77,7 @@ struct Snapshot {
   std::vector<std::string> sticky_alert_rules;
   double direct_table_step_deg = 0;  // the loop's ([engine]): a replay uses the same, to agree to the bit
   sky::SkyModel sky_model = sky::SkyModel::isotropic;  // the loop's ([sky] model): likewise for a replay
+  pipeline::BudgetInputs budget_inputs;  // the loop's uncertainty inputs: a replay's U95 is the loop's
   std::chrono::system_clock::time_point started_at;
   // The minute the loop processes next (unix s): before the first minute, the station's "now"
   // (a virtual clock's too), so that the days and ranges readers default to are the station's.

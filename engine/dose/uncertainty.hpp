@@ -30,6 +30,7 @@ Correlation day_to_day_correlation(UncertaintySource source);
 struct CosineErrorPoint {
   double zenith_deg = 0;
   double error_pct = 0;  // standard uncertainty of the direct beam's reading at that zenith, %
+  bool operator==(const CosineErrorPoint&) const = default;
 };
 
 // Every figure is a standard uncertainty (k = 1). The defaults and their sources are in
@@ -43,6 +44,7 @@ struct UncertaintySettings {
   double albedo_uncertainty = 0.02;    // absolute, on the albedo that models E_r ([sky] albedo_uncertainty)
   double view_factor_pct = 0.096;      // from view_factor_sampling_pct(N)
   double body_resolution_pct = 7.52;   // from body_resolution_pct(level)
+  bool operator==(const UncertaintySettings&) const = default;
 };
 
 // Refuses NaN, infinite and negative figures (and a cosine table out of zenith order), naming

@@ -29,4 +29,10 @@ dose::BudgetMinute budget_minute(const PreparedMinute& minute, const profile::Pr
   return m;
 }
 
+void add_to_day_budget(dose::DayBudget& budget, const PreparedMinute& minute, const profile::Profile& profile,
+                       std::optional<std::size_t> period, double station_albedo) {
+  if (!period || (minute.components.flags & sky::kFlagMissing)) return;  // not dosed: no term
+  budget.add_minute(budget_minute(minute, profile, *period, station_albedo), exposure::ProfileExposure::kMinuteS);
+}
+
 }  // namespace uvdose::pipeline

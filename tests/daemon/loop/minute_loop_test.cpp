@@ -324,6 +324,51 @@ TEST_F(MinuteLoopTest, AReplayOfTheStoredDayGivesTheLoopsDosesToTheBit) {
   check(*early, 2);  // back to the second minute
 }
 
+// The U95 beside the replayed doses: DayReplay, given the loop's budget inputs, sums the day's
+// budget through the loop's own step, so each zone's U95 is the loop's to the bit: through a
+// restart (the loop rebuilds the budget from the stored minutes), a reload that changes the
+// budget's inputs (rebuilt again, with the new ones) and a gap interpolated after the fact.
+TEST_F(MinuteLoopTest, AReplayOfTheStoredDayGivesTheLoopsU95ToTheBit) {
+  start("", 5);
+  minute();
+  minute();
+  const auto early = snapshots_.load();
+  start("no_response:1.0", 5);  // a restart, then three dead minutes
+  for (int i = 0; i < 3; ++i) minute();
+  auto next = config::parse_daemon_config(toml::parse(config_text("", 5, "[sky]\nalbedo_uncertainty = 0.05\n")),
+                                          (dir_ / "uvdosed.toml").string());
+  ASSERT_TRUE(next) << next.message();
+  loop_->request_reload(*next);
+  minute();
+  minute();  // the gap of four is interpolated
+  minute();
+  const auto late = snapshots_.load();
+  ASSERT_EQ(count("SELECT count(*) FROM minute WHERE status = 'interpolated'"), 4);
+  ASSERT_FALSE(early->budget_inputs == late->budget_inputs);  // the reload changed them
+
+  const auto check = [&](const Snapshot& s, std::int64_t expected_minutes) {
+    const auto& live = s.profiles.at(0);
+    ASSERT_TRUE(live.definition);
+    auto made = DayReplay::create(*live.definition, provider_, s.direct_table_step_deg, s.sky_model, s.budget_inputs);
+    ASSERT_TRUE(made) << made.message();
+    const auto day = live.definition->local_day(sys_seconds(seconds(s.minute->minute_utc_s)));
+    const ReplayPoint p = (*made)->advance_to(*store_, day, s.minute->minute_utc_s + 60);
+    EXPECT_EQ(p.minutes_added, expected_minutes);
+    ASSERT_NE((*made)->budget(), nullptr);
+    int lit = 0;
+    for (const auto& z : live.zones) {
+      const auto i = (*made)->doses().zone_index(z.zone);
+      ASSERT_TRUE(i);
+      const dose::ZoneUncertainty u = (*made)->budget()->zone((*made)->doses().zone_dose(*i).mean);
+      EXPECT_EQ(u.U95_jm2(), z.U95_jm2) << z.zone;
+      lit += z.U95_jm2 > 0;
+    }
+    EXPECT_GT(lit, 0);
+  };
+  check(*late, 8);   // 2 measured, 4 interpolated, 2 measured; the new inputs
+  check(*early, 2);  // the second minute, with the inputs of then
+}
+
 TEST_F(MinuteLoopTest, StateIsCheckpointedEveryTenMinutesAndARestartReplaysTheRestToTheBit) {
   const auto doses = [this] {
     std::map<std::string, double> out;
