@@ -15,7 +15,9 @@ Result<ImportedDoses> store_imported_doses(store::Store& db, const config::Daemo
   if (!provider) return make_error(config.file + ": " + provider.message());
   ImportedDoses total;
   for (const auto& ref : config.profiles) {
-    auto replay = daemon::DayReplay::create(ref.profile, *provider, config.engine.direct_table_step_deg, config.sky.model);
+    // With the loop's budget inputs: an imported day's rows carry the U95 uvdosed would have stored.
+    auto replay = daemon::DayReplay::create(ref.profile, *provider, config.engine.direct_table_step_deg, config.sky.model,
+                                            pipeline::BudgetInputs{config::budget_settings(config), config.sky.albedo});
     if (!replay) return make_error(ref.path + ": " + replay.message());
     const auto& prof = ref.profile;
     const auto first = prof.local_day(std::chrono::sys_seconds(std::chrono::seconds(from_utc_s)));
@@ -31,10 +33,12 @@ Result<ImportedDoses> store_imported_doses(store::Store& db, const config::Daemo
         const auto point = (*replay)->advance_to(db, day, daemon::local_day_span(prof, day).end_utc_s);
         if (point.minutes_added == 0) continue;  // nothing stored that day
         std::vector<store::DoseRow> rows;
-        for (const auto& z : (*replay)->doses().all_zone_doses())
+        for (const auto& z : (*replay)->doses().all_zone_doses()) {
+          const dose::ZoneUncertainty u = (*replay)->budget()->zone(z.mean);
           rows.push_back({ref.name, z.zone, text, z.mean.direct_jm2, z.mean.diffuse_jm2, z.mean.reflected_jm2,
                           z.mean.total_jm2(), z.max_total_jm2, prof.timezone, (*replay)->ambient().outdoor_jm2(),
-                          (*replay)->ambient().all_day_jm2()});
+                          (*replay)->ambient().all_day_jm2(), u.u_jm2(), u.U95_jm2()});
+        }
         mine.rows += db.import_doses(rows);
         ++mine.days_written;
       }

@@ -158,7 +158,8 @@ std::string encode_journal_record(const MinuteCommit& c) {
   for (const auto& d : c.doses)
     doses.push_back(json{{"p", d.profile}, {"z", d.zone}, {"day", d.local_day}, {"dir", d.direct_jm2}, {"dif", d.diffuse_jm2},
                          {"ref", d.reflected_jm2}, {"tot", d.total_jm2}, {"max", d.max_total_jm2}, {"tz", d.timezone},
-                         {"aout", opt(d.ambient_outdoor_jm2)}, {"aday", opt(d.ambient_day_jm2)}});
+                         {"aout", opt(d.ambient_outdoor_jm2)}, {"aday", opt(d.ambient_day_jm2)},
+                         {"u", opt(d.u_jm2)}, {"U95", opt(d.U95_jm2)}});
   for (const auto& s : c.states)
     states.push_back(json{{"p", s.profile}, {"day", s.local_day}, {"t", s.last_minute_utc_s}, {"blob", hex_of(s.blob)}, {"tz", s.timezone}});
   const json record{{"minute", minute_json(c.minute)}, {"replaced", replaced}, {"raw", raw}, {"doses", doses}, {"states", states}};
@@ -179,7 +180,8 @@ Result<MinuteCommit> decode_journal_record(const std::string& line) {
     for (const auto& d : array_of(j, "doses"))
       c.doses.push_back(DoseRow{string_of(d, "p"), string_of(d, "z"), string_of(d, "day"), number_of(d, "dir"),
                                 number_of(d, "dif"), number_of(d, "ref"), number_of(d, "tot"), number_of(d, "max"),
-                                string_of(d, "tz"), newer_number_of(d, "aout"), newer_number_of(d, "aday")});
+                                string_of(d, "tz"), newer_number_of(d, "aout"), newer_number_of(d, "aday"),
+                                newer_number_of(d, "u"), newer_number_of(d, "U95")});
     for (const auto& s : array_of(j, "states"))
       c.states.push_back(StateRow{string_of(s, "p"), string_of(s, "day"), integer_of(s, "t", kFirstUtcS, kLastUtcS),
                                   blob_of(string_of(s, "blob")), string_of(s, "tz")});

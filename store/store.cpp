@@ -81,6 +81,14 @@ CREATE TABLE quarantine (
 ALTER TABLE daily_dose ADD COLUMN ambient_outdoor_jm2 REAL;
 ALTER TABLE daily_dose ADD COLUMN ambient_day_jm2 REAL;
 )sql",
+    // 6: a day's zone dose carries its uncertainty (the day budget's u at k = 1 and U95 at k = 2,
+    // engine/dose/uncertainty.hpp), and an alert the U95 of its value. Rows of earlier schemas
+    // keep every value and have NULL here: their uncertainty is unknown, not zero.
+    R"sql(
+ALTER TABLE daily_dose ADD COLUMN u_jm2 REAL;
+ALTER TABLE daily_dose ADD COLUMN U95_jm2 REAL;
+ALTER TABLE alert ADD COLUMN U95 REAL;
+)sql",
 };
 static_assert(std::size(kMigrations) == kSchemaVersion);
 
@@ -111,7 +119,8 @@ MinuteRow read_minute(const Statement& s) {
 
 DoseRow read_dose(const Statement& s) {
   return DoseRow{s.text(0), s.text(1), s.text(2), s.real(3), s.real(4), s.real(5), s.real(6), s.real(7),
-                 s.is_null(8) ? std::string() : s.text(8), s.optional_real(9), s.optional_real(10)};
+                 s.is_null(8) ? std::string() : s.text(8), s.optional_real(9), s.optional_real(10),
+                 s.optional_real(11), s.optional_real(12)};
 }
 
 constexpr const char* kMinuteColumns =
@@ -364,16 +373,17 @@ void Store::commit_minute_rows(const MinuteCommit& c) {
   if (!c.doses.empty()) {
     auto s = db_.prepare(
         "INSERT INTO daily_dose (profile, zone, local_day, direct_jm2, diffuse_jm2, reflected_jm2, total_jm2, "
-        "max_total_jm2, timezone, ambient_outdoor_jm2, ambient_day_jm2) VALUES (?,?,?,?,?,?,?,?,?,?,?) "
+        "max_total_jm2, timezone, ambient_outdoor_jm2, ambient_day_jm2, u_jm2, U95_jm2) VALUES (?,?,?,?,?,?,?,?,?,?,?,?,?) "
         "ON CONFLICT (profile, zone, local_day) DO UPDATE SET "
         "direct_jm2 = excluded.direct_jm2, diffuse_jm2 = excluded.diffuse_jm2, "
         "reflected_jm2 = excluded.reflected_jm2, total_jm2 = excluded.total_jm2, "
         "max_total_jm2 = excluded.max_total_jm2, timezone = excluded.timezone, "
-        "ambient_outdoor_jm2 = excluded.ambient_outdoor_jm2, ambient_day_jm2 = excluded.ambient_day_jm2");
+        "ambient_outdoor_jm2 = excluded.ambient_outdoor_jm2, ambient_day_jm2 = excluded.ambient_day_jm2, "
+        "u_jm2 = excluded.u_jm2, U95_jm2 = excluded.U95_jm2");
     for (const auto& d : c.doses) {
       s.bind(1, d.profile).bind(2, d.zone).bind(3, d.local_day).bind(4, d.direct_jm2).bind(5, d.diffuse_jm2)
           .bind(6, d.reflected_jm2).bind(7, d.total_jm2).bind(8, d.max_total_jm2).bind(9, d.timezone)
-          .bind(10, d.ambient_outdoor_jm2).bind(11, d.ambient_day_jm2).run();
+          .bind(10, d.ambient_outdoor_jm2).bind(11, d.ambient_day_jm2).bind(12, d.u_jm2).bind(13, d.U95_jm2).run();
     }
   }
   if (!c.states.empty()) {
@@ -492,7 +502,7 @@ QuarantineCounts Store::quarantine_rows(std::int64_t from_utc_s, std::int64_t to
   n.alerts = move(
       "SELECT ?1, ?2, 'alert', time_utc, json_object('id', id, 'time_utc', time_utc, 'rule', rule, 'profile', profile, "
       "'zone', zone, 'local_day', local_day, 'kind', kind, 'value', value, 'threshold', threshold, 'message', message, "
-      "'acknowledged', acknowledged, 'timezone', timezone) FROM alert WHERE time_utc >= ?3 AND time_utc < ?4",
+      "'acknowledged', acknowledged, 'timezone', timezone, 'U95', U95) FROM alert WHERE time_utc >= ?3 AND time_utc < ?4",
       "DELETE FROM alert WHERE time_utc >= ? AND time_utc < ?", 1);
   // A day's dose belongs to the future when the day starts (local midnight, in its own zone) at
   // or after `from`. A day already begun keeps its row: the loop rewrites it from the minutes
@@ -517,7 +527,7 @@ QuarantineCounts Store::quarantine_rows(std::int64_t from_utc_s, std::int64_t to
            "json_object('profile', profile, 'zone', zone, 'local_day', local_day, 'direct_jm2', direct_jm2, "
            "'diffuse_jm2', diffuse_jm2, 'reflected_jm2', reflected_jm2, 'total_jm2', total_jm2, "
            "'max_total_jm2', max_total_jm2, 'timezone', timezone, 'ambient_outdoor_jm2', ambient_outdoor_jm2, "
-           "'ambient_day_jm2', ambient_day_jm2) FROM daily_dose WHERE profile = ? AND zone = ? AND local_day = ?")
+           "'ambient_day_jm2', ambient_day_jm2, 'u_jm2', u_jm2, 'U95_jm2', U95_jm2) FROM daily_dose WHERE profile = ? AND zone = ? AND local_day = ?")
         .bind(1, now_utc_s).bind(2, reason).bind(3, d.profile).bind(4, d.zone).bind(5, d.local_day).run();
     db_.prepare("DELETE FROM daily_dose WHERE profile = ? AND zone = ? AND local_day = ?")
         .bind(1, d.profile).bind(2, d.zone).bind(3, d.local_day).run();
@@ -553,13 +563,13 @@ std::int64_t Store::import_doses(const std::vector<DoseRow>& rows) {
   Transaction t(db_);
   auto s = db_.prepare(
       "INSERT INTO daily_dose (profile, zone, local_day, direct_jm2, diffuse_jm2, reflected_jm2, total_jm2, "
-      "max_total_jm2, timezone, ambient_outdoor_jm2, ambient_day_jm2) VALUES (?,?,?,?,?,?,?,?,?,?,?) "
+      "max_total_jm2, timezone, ambient_outdoor_jm2, ambient_day_jm2, u_jm2, U95_jm2) VALUES (?,?,?,?,?,?,?,?,?,?,?,?,?) "
       "ON CONFLICT (profile, zone, local_day) DO NOTHING");
   std::int64_t inserted = 0;
   for (const auto& d : rows) {
     s.bind(1, d.profile).bind(2, d.zone).bind(3, d.local_day).bind(4, d.direct_jm2).bind(5, d.diffuse_jm2)
         .bind(6, d.reflected_jm2).bind(7, d.total_jm2).bind(8, d.max_total_jm2).bind(9, d.timezone)
-        .bind(10, d.ambient_outdoor_jm2).bind(11, d.ambient_day_jm2).run();
+        .bind(10, d.ambient_outdoor_jm2).bind(11, d.ambient_day_jm2).bind(12, d.u_jm2).bind(13, d.U95_jm2).run();
     inserted += db_.changes();
   }
   t.commit();
@@ -597,7 +607,7 @@ std::vector<DoseRow> Store::doses_range(const std::string& from_day, const std::
   std::vector<DoseRow> out;
   auto s = db_.prepare(
       "SELECT profile, zone, local_day, direct_jm2, diffuse_jm2, reflected_jm2, total_jm2, max_total_jm2, timezone, "
-      "ambient_outdoor_jm2, ambient_day_jm2 FROM daily_dose WHERE local_day >= ? AND local_day <= ? ORDER BY local_day, profile, zone");
+      "ambient_outdoor_jm2, ambient_day_jm2, u_jm2, U95_jm2 FROM daily_dose WHERE local_day >= ? AND local_day <= ? ORDER BY local_day, profile, zone");
   s.bind(1, from_day).bind(2, to_day);
   while (s.step()) out.push_back(read_dose(s));
   return out;
@@ -605,10 +615,10 @@ std::vector<DoseRow> Store::doses_range(const std::string& from_day, const std::
 
 std::optional<std::int64_t> Store::insert_alert(const AlertRow& a) {
   auto s = db_.prepare(
-      "INSERT INTO alert (time_utc, rule, profile, zone, local_day, kind, value, threshold, message, timezone) "
-      "VALUES (?,?,?,?,?,?,?,?,?,?) ON CONFLICT (rule, profile, zone, local_day) DO NOTHING");
+      "INSERT INTO alert (time_utc, rule, profile, zone, local_day, kind, value, threshold, message, timezone, U95) "
+      "VALUES (?,?,?,?,?,?,?,?,?,?,?) ON CONFLICT (rule, profile, zone, local_day) DO NOTHING");
   s.bind(1, a.time_utc_s).bind(2, a.rule).bind(3, a.profile).bind(4, a.zone).bind(5, a.local_day)
-      .bind(6, a.kind).bind(7, a.value).bind(8, a.threshold).bind(9, a.message).bind(10, a.timezone).run();
+      .bind(6, a.kind).bind(7, a.value).bind(8, a.threshold).bind(9, a.message).bind(10, a.timezone).bind(11, a.U95).run();
   if (db_.changes() == 0) return std::nullopt;
   return db_.last_insert_rowid();
 }
@@ -623,10 +633,12 @@ bool Store::alert_exists(const std::string& rule, const std::string& profile, co
 namespace {
 
 // An alert row of "SELECT id, time_utc, rule, profile, zone, local_day, kind, message, value,
-// threshold, acknowledged, timezone".
+// threshold, acknowledged, timezone, U95".
 AlertRow read_alert(const Statement& s) {
-  return AlertRow{s.int64(0), s.int64(1), s.text(2), s.text(3), s.text(4), s.text(5), s.text(6),
-                  s.text(7), s.real(8), s.real(9), s.int64(10) != 0, s.is_null(11) ? std::string() : s.text(11)};
+  AlertRow a{s.int64(0), s.int64(1), s.text(2), s.text(3), s.text(4), s.text(5), s.text(6),
+             s.text(7), s.real(8), s.real(9), s.int64(10) != 0, s.is_null(11) ? std::string() : s.text(11)};
+  a.U95 = s.optional_real(12);  // NULL: stored before schema 6
+  return a;
 }
 
 }  // namespace
@@ -634,7 +646,7 @@ AlertRow read_alert(const Statement& s) {
 std::vector<AlertRow> Store::alerts(int limit, bool only_unacknowledged) {
   std::vector<AlertRow> out;
   auto s = db_.prepare(std::string("SELECT id, time_utc, rule, profile, zone, local_day, kind, message, value, "
-                                   "threshold, acknowledged, timezone FROM alert ") +
+                                   "threshold, acknowledged, timezone, U95 FROM alert ") +
                        (only_unacknowledged ? "WHERE acknowledged = 0 " : "") + "ORDER BY id DESC LIMIT ?");
   s.bind(1, limit);
   while (s.step()) {
@@ -649,7 +661,7 @@ std::vector<AlertRow> Store::open_alerts(const std::string& from_day, const std:
   // The sticky rules go in as one JSON array (json_each): a statement of fixed text for any count.
   nlohmann::json rules = sticky_rules;
   auto s = db_.prepare(
-      "SELECT id, time_utc, rule, profile, zone, local_day, kind, message, value, threshold, acknowledged, timezone "
+      "SELECT id, time_utc, rule, profile, zone, local_day, kind, message, value, threshold, acknowledged, timezone, U95 "
       "FROM alert WHERE acknowledged = 0 AND (local_day >= ? OR rule IN (SELECT value FROM json_each(?))) "
       "ORDER BY id DESC LIMIT ?");
   s.bind(1, from_day).bind(2, rules.dump()).bind(3, limit);

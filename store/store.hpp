@@ -12,7 +12,7 @@
 
 namespace uvdose::store {
 
-inline constexpr int kSchemaVersion = 5;
+inline constexpr int kSchemaVersion = 6;
 
 // What a stored minute is: measured by the instruments, filled in by interpolation across a
 // short gap, or missing (no dose added). Stored as its to_string text.
@@ -49,6 +49,9 @@ struct DoseRow {
   // The day's ambient so far (horizontal global over the profile's outdoor minutes, and over all
   // minutes; schema 5 on): empty in rows stored before it, which no migration can recompute.
   std::optional<double> ambient_outdoor_jm2, ambient_day_jm2;
+  // The day budget's uncertainty of total_jm2 (k = 1 and k = 2, engine/dose/uncertainty.hpp;
+  // schema 6 on): empty in rows stored before it, unknown rather than zero.
+  std::optional<double> u_jm2, U95_jm2;
 };
 
 // A profile's engine checkpoint: the daily accumulator of `local_day` (in `timezone`).
@@ -75,9 +78,10 @@ struct AlertRow {
   double value = 0, threshold = 0;
   bool acknowledged = false;
   std::string timezone;  // of local_day: the profile's zone (dose), the station's (uvi)
-  // The value's expanded uncertainty (k = 2, in the value's unit) and the rule's `on`: carried in
-  // the notification payload and the active list, not stored in the alerts table (no column yet).
-  double U95 = 0;
+  // The value's expanded uncertainty (k = 2, in the value's unit): stored (schema 6 on; empty in
+  // alerts stored before it: unknown, not zero). The rule's `on` is carried in the notification
+  // payload and the active list of the process that fired it, not stored.
+  std::optional<double> U95;
   bool on_upper = false;
 };
 

@@ -46,7 +46,8 @@ void AlertRules::fire(const config::AlertRule& rule, store::AlertRow a, std::int
                               {"minute", format_iso8601(UtcMillis(std::chrono::seconds(minute_utc_s)))},
                               {"value", a.value},
                               {"threshold", a.threshold},
-                              {"U95", a.U95},
+                              // null: no budget for this kind of value (a UV index)
+                              {"U95", a.U95 ? nlohmann::json(*a.U95) : nlohmann::json(nullptr)},
                               {"on", a.on_upper ? "upper" : "value"},
                               {"unit", a.kind == "uvi" ? "uvi" : "J/m2"},
                               {"message", a.message}};

@@ -124,7 +124,9 @@ json alert_json(const store::AlertRow& a) {
   return {{"id", a.id},       {"time", iso(a.time_utc_s)}, {"rule", a.rule},   {"kind", a.kind},
           {"profile", a.profile}, {"zone", a.zone},        {"local_day", a.local_day}, {"value", a.value},
           {"threshold", a.threshold}, {"message", a.message}, {"acknowledged", a.acknowledged},
-          {"timezone", a.timezone}};
+          {"timezone", a.timezone},
+          // The value's U95 (its unit): null for alerts stored before schema 6 and for UV index alerts.
+          {"U95", optional_number(a.U95)}};
 }
 
 std::string current_json(const daemon::Snapshot& s) {

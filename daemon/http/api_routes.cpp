@@ -415,7 +415,10 @@ void get_daily(ApiState& api, const httplib::Request& req, httplib::Response& re
                     {"total_jm2", d.total_jm2}, {"max_total_jm2", d.max_total_jm2}, {"sed", d.total_jm2 / 100.0},
                     {"ambient_outdoor_jm2", d.ambient_outdoor_jm2 ? json(*d.ambient_outdoor_jm2) : json(nullptr)},
                     {"ambient_day_jm2", d.ambient_day_jm2 ? json(*d.ambient_day_jm2) : json(nullptr)},
-                    {"exposure_ratio", exposure_ratio_json(d.total_jm2, d.ambient_outdoor_jm2)}});
+                    {"exposure_ratio", exposure_ratio_json(d.total_jm2, d.ambient_outdoor_jm2)},
+                    // null in rows stored before schema 6: unknown, never 0
+                    {"u_jm2", d.u_jm2 ? json(*d.u_jm2) : json(nullptr)},
+                    {"U95_jm2", d.U95_jm2 ? json(*d.U95_jm2) : json(nullptr)}});
   }
   res.set_content(json_text(json{{"from", from}, {"to", to}, {"doses", rows}}), "application/json");
 }

@@ -388,15 +388,16 @@ void MinuteLoop::add_to_profiles(const store::MinuteRow& row, const pipeline::Pr
     const std::string& zone_name = rt.ref.profile.timezone;
     for (const auto& z : rt.accumulator->all_zone_doses()) {
       const double total = z.mean.total_jm2();
+      const dose::ZoneUncertainty u = rt.budget->zone(z.mean);
       commit.doses.push_back(store::DoseRow{rt.ref.name, z.zone, day, z.mean.direct_jm2, z.mean.diffuse_jm2,
                                             z.mean.reflected_jm2, total, z.max_total_jm2, zone_name,
-                                            rt.ambient.outdoor_jm2(), rt.ambient.all_day_jm2()});
+                                            rt.ambient.outdoor_jm2(), rt.ambient.all_day_jm2(), u.u_jm2(), u.U95_jm2()});
       auto& window = rt.recent_increment_jm2[z.zone];
       const double previous = rt.last_total_jm2.count(z.zone) ? rt.last_total_jm2[z.zone] : 0.0;
       window.push_back(total - previous);
       if (window.size() > kRateWindowMinutes) window.pop_front();
       rt.last_total_jm2[z.zone] = total;
-      rt.last_U95_jm2[z.zone] = rt.budget->zone(z.mean).U95_jm2();
+      rt.last_U95_jm2[z.zone] = u.U95_jm2();
     }
     // A checkpoint every state_checkpoint_min minutes, not every minute: a state is the whole
     // per-vertex sum (MBs at fine resolutions) while a restart replays the few stored minutes

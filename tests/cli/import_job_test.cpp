@@ -220,7 +220,8 @@ TEST_F(ImportJob, DosesOfImportedDaysAreStoredAndADayWithDosesIsKept) {
   ASSERT_TRUE(cfg) << cfg.message();
   auto provider = exposure::mannequin_body_provider(config::body_settings(*cfg));
   ASSERT_TRUE(provider) << provider.message();
-  auto replay = daemon::DayReplay::create(cfg->profiles.at(0).profile, *provider, cfg->engine.direct_table_step_deg);
+  auto replay = daemon::DayReplay::create(cfg->profiles.at(0).profile, *provider, cfg->engine.direct_table_step_deg,
+                                          cfg->sky.model, pipeline::BudgetInputs{config::budget_settings(*cfg), cfg->sky.albedo});
   ASSERT_TRUE(replay) << replay.message();
   const date::local_days june21{date::year{2024} / 6 / 21};
   (*replay)->advance_to(*db, june21, daemon::local_day_span(cfg->profiles.at(0).profile, june21).end_utc_s);
@@ -238,6 +239,10 @@ TEST_F(ImportJob, DosesOfImportedDaysAreStoredAndADayWithDosesIsKept) {
     EXPECT_EQ(*row.ambient_outdoor_jm2, (*replay)->ambient().outdoor_jm2()) << row.zone;
     EXPECT_EQ(row.ambient_day_jm2, (*replay)->ambient().all_day_jm2()) << row.zone;
     EXPECT_GT(*row.ambient_outdoor_jm2, 0) << row.zone;
+    // And its uncertainty, the loop's budget over the same minutes (schema 6).
+    ASSERT_TRUE(row.U95_jm2) << row.zone;
+    EXPECT_EQ(*row.U95_jm2, (*replay)->budget()->zone(want.mean).U95_jm2()) << row.zone;
+    EXPECT_EQ(row.u_jm2, (*replay)->budget()->zone(want.mean).u_jm2()) << row.zone;
     most = std::max(most, row.total_jm2);
   }
   EXPECT_GT(most, 100);  // five hours out in June at midday: hundreds of J/m2 on the most exposed zone

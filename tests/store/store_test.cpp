@@ -32,9 +32,18 @@ class StoreTest : public ::testing::Test {
     fs::permissions(dir_, fs::perms::owner_all);
     fs::remove_all(dir_);
   }
-  // What a current file looks like to a reader of schema 2: without minute.source (3), the
-  // quarantine table (4) and the daily ambient (5); the rows stay.
+  // What a current file looks like to a reader of schema 5: without the daily rows' and alerts'
+  // uncertainty (6); the rows stay.
+  static void downgrade_to_schema_five(Store& s) {
+    s.connection().exec("ALTER TABLE daily_dose DROP COLUMN u_jm2");
+    s.connection().exec("ALTER TABLE daily_dose DROP COLUMN U95_jm2");
+    s.connection().exec("ALTER TABLE alert DROP COLUMN U95");
+    s.connection().exec("PRAGMA user_version = 5");
+  }
+  // ... of schema 2: without minute.source (3), the quarantine table (4) and the daily ambient
+  // (5) either.
   static void downgrade_to_schema_two(Store& s) {
+    downgrade_to_schema_five(s);
     s.connection().exec("ALTER TABLE minute DROP COLUMN source");
     s.connection().exec("DROP TABLE quarantine");
     s.connection().exec("ALTER TABLE daily_dose DROP COLUMN ambient_outdoor_jm2");
@@ -141,6 +150,7 @@ TEST_F(StoreTest, SchemaFourMigratesToFiveKeepingEveryDailyRowWithoutAnAmbient) 
   {
     auto s = Store::open(path_);
     ASSERT_TRUE(s);
+    downgrade_to_schema_five(*s);
     s->connection().exec("ALTER TABLE daily_dose DROP COLUMN ambient_outdoor_jm2");
     s->connection().exec("ALTER TABLE daily_dose DROP COLUMN ambient_day_jm2");
     s->connection().exec("PRAGMA user_version = 4");
@@ -160,7 +170,7 @@ TEST_F(StoreTest, SchemaFourMigratesToFiveKeepingEveryDailyRowWithoutAnAmbient) 
   }
   auto s = Store::open(path_);
   ASSERT_TRUE(s) << s.message();
-  EXPECT_EQ(s->schema_version(), 5);
+  EXPECT_EQ(s->schema_version(), kSchemaVersion);
   const auto rows = s->doses_range("2024-06-01", "2024-06-30");
   ASSERT_EQ(rows.size(), 60u);
   for (const auto& r : rows) {
@@ -192,6 +202,72 @@ TEST_F(StoreTest, SchemaFourMigratesToFiveKeepingEveryDailyRowWithoutAnAmbient) 
   auto again = Store::open(path_);
   ASSERT_TRUE(again) << again.message();
   EXPECT_EQ(again->doses_range("2024-06-01", "2024-06-30").size(), 60u);
+}
+
+// A schema 5 file (the release before the stored uncertainty) migrates to 6 without loss, backed
+// up first: every daily row keeps its values (its ambient too) and has no u or U95 (NULL, not 0:
+// unknown), an old alert has no U95; new rows and an update of an old day carry theirs.
+TEST_F(StoreTest, SchemaFiveMigratesToSixKeepingEveryRowWithoutAnUncertainty) {
+  {
+    auto s = Store::open(path_);
+    ASSERT_TRUE(s);
+    downgrade_to_schema_five(*s);
+  }
+  {
+    // Rows as uvdosed of schema 5 wrote them, through its own column lists.
+    auto c = Connection::open(path_, Connection::Mode::read_write);
+    ASSERT_TRUE(c);
+    for (int day = 1; day <= 10; ++day)
+      for (const char* zone : {"forehead", "shoulders"})
+        c->prepare("INSERT INTO daily_dose (profile, zone, local_day, direct_jm2, diffuse_jm2, reflected_jm2, total_jm2, "
+                   "max_total_jm2, timezone, ambient_outdoor_jm2, ambient_day_jm2) "
+                   "VALUES ('gardener', ?, ?, ?, 2, 0.5, ?, ?, 'Europe/Zurich', ?, 300)")
+            .bind(1, std::string(zone)).bind(2, fmt::format("2024-06-{:02d}", day)).bind(3, double(day))
+            .bind(4, day + 2.5).bind(5, 2.0 * day).bind(6, 10.0 * day).run();
+    c->exec("INSERT INTO alert (time_utc, rule, profile, zone, local_day, kind, value, threshold, message, timezone) "
+            "VALUES (60, 'r', 'gardener', 'forehead', '2024-06-01', 'dose', 120, 100, 'old', 'Europe/Zurich')");
+  }
+  auto s = Store::open(path_);
+  ASSERT_TRUE(s) << s.message();
+  EXPECT_EQ(s->schema_version(), 6);
+  {
+    auto backup = Connection::open(path_ + ".schema-5.bak", Connection::Mode::read_only);
+    ASSERT_TRUE(backup) << backup.message();
+    auto v = backup->prepare("PRAGMA user_version");
+    ASSERT_TRUE(v.step());
+    EXPECT_EQ(v.int64(0), 5);
+  }
+  const auto rows = s->doses_range("2024-06-01", "2024-06-30");
+  ASSERT_EQ(rows.size(), 20u);
+  for (const auto& r : rows) {
+    const int day = std::stoi(r.local_day.substr(8));
+    EXPECT_DOUBLE_EQ(r.total_jm2, day + 2.5);
+    EXPECT_DOUBLE_EQ(r.ambient_outdoor_jm2.value(), 10.0 * day);
+    EXPECT_FALSE(r.u_jm2.has_value()) << r.local_day;
+    EXPECT_FALSE(r.U95_jm2.has_value()) << r.local_day;
+  }
+  const auto old_alerts = s->alerts(10, false);
+  ASSERT_EQ(old_alerts.size(), 1u);
+  EXPECT_FALSE(old_alerts[0].U95.has_value());
+  // New rows carry theirs; an update of an old day's row gains them.
+  auto c = minute(120, 7);
+  c.doses[0].local_day = "2024-06-05";
+  c.doses[0].u_jm2 = 0.4;
+  c.doses[0].U95_jm2 = 0.8;
+  c.states[0].local_day = "2024-06-05";
+  s->commit_minute(c);
+  const auto day5 = s->doses("2024-06-05");
+  ASSERT_EQ(day5.size(), 2u);
+  EXPECT_DOUBLE_EQ(day5[0].u_jm2.value(), 0.4);
+  EXPECT_DOUBLE_EQ(day5[0].U95_jm2.value(), 0.8);
+  EXPECT_FALSE(day5[1].U95_jm2.has_value());  // shoulders: still the old row
+  AlertRow a{0, 180, "r", "gardener", "forehead", "2024-06-05", "dose", "new", 130, 100, false, "Europe/Zurich"};
+  a.U95 = 12.5;
+  ASSERT_TRUE(s->insert_alert(a));
+  const auto alerts = s->alerts(10, false);
+  ASSERT_EQ(alerts.size(), 2u);
+  EXPECT_DOUBLE_EQ(alerts[0].U95.value(), 12.5);  // newest first
+  EXPECT_FALSE(alerts[1].U95.has_value());
 }
 
 // Before a migration the old archive is copied (VACUUM INTO) beside it, on a real SQLite file:

@@ -222,15 +222,18 @@ TEST_F(AlertRulesTest, AnUpperBoundRuleFiresWhenValuePlusU95ReachesTheThresholdA
   ASSERT_EQ(fired.size(), 1u);
   EXPECT_EQ(fired[0].rule, "forehead-upper");
   EXPECT_DOUBLE_EQ(fired[0].value, 92);
-  EXPECT_DOUBLE_EQ(fired[0].U95, 10);
+  EXPECT_DOUBLE_EQ(fired[0].U95.value(), 10);
   EXPECT_NE(fired[0].message.find("upper bound"), std::string::npos) << fired[0].message;
   EXPECT_EQ(count("SELECT count(*) FROM outbox WHERE payload LIKE '%\"U95\":10.0%' AND payload LIKE '%\"on\":\"upper\"%'"), 1);
   totals["forehead"] = 100;  // now the value itself: the default rule fires, carrying the U95 too
   rules.evaluate(minute(1120), "2024-06-21", {&p, 1});
   ASSERT_EQ(fired.size(), 2u);
   EXPECT_EQ(fired[1].rule, "forehead-1sed");
-  EXPECT_DOUBLE_EQ(fired[1].U95, 10);
+  EXPECT_DOUBLE_EQ(fired[1].U95.value(), 10);
   EXPECT_EQ(fired[1].message.find("upper bound"), std::string::npos) << fired[1].message;
+  // Both are stored with their U95 (schema 6), and read back with it.
+  EXPECT_EQ(count("SELECT count(*) FROM alert WHERE U95 = 10"), 2);
+  for (const auto& a : store_->alerts(10, false)) EXPECT_DOUBLE_EQ(a.U95.value(), 10) << a.rule;
 }
 
 }  // namespace

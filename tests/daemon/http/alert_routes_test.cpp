@@ -19,6 +19,7 @@ TEST_F(AlertRoutes, TheListAllActiveAndGrouped) {
   auto j = body_of(client_->Get("/api/v1/alerts"));
   ASSERT_EQ(j["alerts"].size(), 1u);
   EXPECT_EQ(j["alerts"][0]["rule"], "r1");
+  EXPECT_DOUBLE_EQ(j["alerts"][0]["U95"].get<double>(), 14);  // the stored alert's U95
   j = body_of(client_->Get("/api/v1/alerts?active=1"));
   EXPECT_EQ(j["total"], 1);
   ASSERT_EQ(j["groups"].size(), 1u);

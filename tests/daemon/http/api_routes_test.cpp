@@ -119,16 +119,18 @@ TEST_F(ApiRoutes, TheProfileRouteGivesTheAmbientAndEachZonesExposureRatio) {
   EXPECT_NE(metrics.find("uvdose_ambient_outdoor_joules_per_square_meter{profile=\"gardener\"} 84\n"), std::string::npos) << metrics;
 }
 
-// /daily: a row with its ambient has its ratio; the fixture's rows (stored without one, as under
-// schema 4) say null for ambient and ratio alike; a zero outdoor ambient gives null, never inf.
-TEST_F(ApiRoutes, DailyRowsCarryTheirAmbientAndExposureRatio) {
+// /daily: a row with its ambient has its ratio, and with its uncertainty its u and U95; the
+// fixture's rows (stored without them, as under schema 4) say null for ambient, ratio and U95
+// alike; a zero outdoor ambient gives null, never inf.
+TEST_F(ApiRoutes, DailyRowsCarryTheirAmbientExposureRatioAndU95) {
   {
     auto store = store::Store::open(db_);
     ASSERT_TRUE(store) << store.message();
     store::MinuteCommit c;
     c.minute.minute_utc_s = kT0 + 86400;
     c.minute.status = store::MinuteStatus::measured;
-    c.doses.push_back(store::DoseRow{"gardener", "forehead", "2024-06-22", 30, 10, 2, 42, 60, "Europe/Zurich", 168.0, 400.0});
+    c.doses.push_back(store::DoseRow{"gardener", "forehead", "2024-06-22", 30, 10, 2, 42, 60, "Europe/Zurich", 168.0, 400.0,
+                                     2.5, 5.0});
     c.doses.push_back(store::DoseRow{"gardener", "nose", "2024-06-22", 0, 0, 0, 0, 0, "Europe/Zurich", 0.0, 400.0});
     store->commit_minute(c);
   }
@@ -144,6 +146,11 @@ TEST_F(ApiRoutes, DailyRowsCarryTheirAmbientAndExposureRatio) {
   EXPECT_DOUBLE_EQ(with["ambient_outdoor_jm2"].get<double>(), 168);
   EXPECT_DOUBLE_EQ(with["ambient_day_jm2"].get<double>(), 400);
   EXPECT_DOUBLE_EQ(with["exposure_ratio"].get<double>(), 0.25);
+  // The day's uncertainty beside it (schema 6); a row stored without one says null, never 0.
+  EXPECT_DOUBLE_EQ(with["u_jm2"].get<double>(), 2.5);
+  EXPECT_DOUBLE_EQ(with["U95_jm2"].get<double>(), 5.0);
+  EXPECT_TRUE(old_row["U95_jm2"].is_null()) << old_row;
+  EXPECT_TRUE(old_row["u_jm2"].is_null()) << old_row;
   const auto& indoors = j["doses"][2];
   EXPECT_EQ(indoors["zone"], "nose");
   EXPECT_TRUE(indoors["exposure_ratio"].is_null()) << indoors;

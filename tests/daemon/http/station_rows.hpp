@@ -21,8 +21,10 @@ inline std::int64_t write_station_rows(store::Store& store, std::int64_t t0) {
     c.doses.push_back(store::DoseRow{"gardener", "forehead", "2024-06-21", 10.0 * i, 1, 1, 10.0 * i + 2, 20, "Europe/Zurich", std::nullopt, std::nullopt});
     store.commit_minute(c);
   }
-  return *store.insert_alert(store::AlertRow{0, t0, "r1", "gardener", "forehead", "2024-06-21", "dose",
-                                             "forehead reached 1 SED", 100, 100, false, "Europe/Zurich"});
+  store::AlertRow alert{0, t0, "r1", "gardener", "forehead", "2024-06-21", "dose", "forehead reached 1 SED", 100, 100, false,
+                        "Europe/Zurich"};
+  alert.U95 = 14;  // stored with it (schema 6)
+  return *store.insert_alert(alert);
 }
 
 }  // namespace uvdose::http::testing

@@ -367,6 +367,15 @@ TEST_F(MinuteLoopTest, AReplayOfTheStoredDayGivesTheLoopsU95ToTheBit) {
   };
   check(*late, 8);   // 2 measured, 4 interpolated, 2 measured; the new inputs
   check(*early, 2);  // the second minute, with the inputs of then
+  // The day's rows store the same U95 (schema 6), and u = U95 / 2.
+  std::map<std::string, std::pair<double, double>> stored;
+  auto q = store_->connection().prepare("SELECT zone, u_jm2, U95_jm2 FROM daily_dose WHERE profile = 'walker'");
+  while (q.step()) stored[q.text(0)] = {q.real(1), q.real(2)};
+  ASSERT_EQ(stored.size(), late->profiles.at(0).zones.size());
+  for (const auto& z : late->profiles.at(0).zones) {
+    EXPECT_EQ(stored.at(z.zone).second, z.U95_jm2) << z.zone;
+    EXPECT_EQ(2 * stored.at(z.zone).first, z.U95_jm2) << z.zone;
+  }
 }
 
 TEST_F(MinuteLoopTest, StateIsCheckpointedEveryTenMinutesAndARestartReplaysTheRestToTheBit) {
