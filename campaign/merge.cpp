@@ -1,5 +1,5 @@
 // The merge: shards' yearly and monthly files concatenated per station and profile in time order,
-// and per station, profile and zone the mean yearly dose across the years.
+// and per station, profile and zone the mean yearly dose across the years with its uncertainty.
 #include "campaign/merge.hpp"
 
 #include <fmt/format.h>
@@ -15,6 +15,7 @@
 #include "campaign/shard_state.hpp"
 #include "expose/expose_report.hpp"
 #include "engine/dose/accumulator.hpp"
+#include "engine/dose/uncertainty.hpp"
 
 namespace uvdose::campaign {
 namespace {
@@ -58,7 +59,34 @@ struct ZoneYears {
   // A shard written before the ambient existed has none: then the ratio is unknown (null).
   double sum_ambient_outdoor_jm2 = 0;
   bool ambient_known = true;
+  // The years' budgets, source by source: a shard is one year of a station and profile, so the
+  // years are disjoint sets of days and combine by the budget's own day-to-day rule (calibration,
+  // cosine, view factors, body resolution, albedo linearly; split and bearings in quadrature). A
+  // shard without u_jm2_by_source (written before the budget) makes the summary's U95 unknown.
+  dose::UncertaintySum u_years;
+  bool u_known = true;
 };
+
+// A shard's zone budget from its yearly JSON (u_jm2_by_source, per source by name); empty when absent.
+std::optional<dose::ZoneUncertainty> zone_uncertainty(const nlohmann::json& zone) {
+  const auto by_source = zone.find("u_jm2_by_source");
+  if (by_source == zone.end() || !by_source->is_object()) return std::nullopt;
+  dose::ZoneUncertainty u;
+  for (int i = 0; i < dose::kUncertaintySourceCount; ++i) {
+    const auto v = by_source->find(std::string(dose::to_string(static_cast<dose::UncertaintySource>(i))));
+    if (v == by_source->end() || !v->is_number()) return std::nullopt;
+    u.u_jm2_by_source[static_cast<std::size_t>(i)] = v->get<double>();
+  }
+  return u;
+}
+
+// The uncertainty of the mean yearly dose: the years' sum divided by their number.
+std::optional<dose::ZoneUncertainty> mean_yearly_uncertainty(const ZoneYears& zy) {
+  if (!zy.u_known || zy.years == 0) return std::nullopt;
+  dose::ZoneUncertainty u = zy.u_years.total();
+  for (double& x : u.u_jm2_by_source) x /= zy.years;
+  return u;
+}
 
 // Empty when unknown or without an outdoor ambient (dose::exposure_ratio).
 std::optional<double> mean_ratio(const ZoneYears& zy) {
@@ -121,6 +149,8 @@ int merge_campaign(const Manifest& m, std::ostream& out, std::ostream& err) {
           const auto ambient = y.find("ambient_outdoor_jm2");
           if (ambient != y.end() && ambient->is_number()) zy.sum_ambient_outdoor_jm2 += ambient->get<double>();
           else zy.ambient_known = false;
+          if (const auto u = zone_uncertainty(z)) zy.u_years.add(*u);
+          else zy.u_known = false;
         }
       }
       for (const auto& mo : monthly->at("months")) ser.months.push_back(mo);
@@ -153,7 +183,8 @@ int merge_campaign(const Manifest& m, std::ostream& out, std::ostream& err) {
   }
   // The summary across stations: per station, profile and zone, the mean yearly dose.
   std::string csv = "station,profile,zone,years,days,mean_yearly_total_jm2,mean_yearly_total_sed,mean_yearly_total_pct_med,"
-                    "min_yearly_total_jm2,max_yearly_total_jm2,mean_yearly_ambient_outdoor_jm2,exposure_ratio\n";
+                    "min_yearly_total_jm2,max_yearly_total_jm2,mean_yearly_ambient_outdoor_jm2,exposure_ratio,mean_yearly_u_jm2,"
+                    "mean_yearly_U95_jm2\n";
   nlohmann::ordered_json rows = nlohmann::ordered_json::array();
   std::string table = fmt::format("{:<16} {:<22} {:<20} {:>5} {:>14} {:>10} {:>10} {:>6}\n", "station", "profile", "zone", "years",
                                   "J/m2 per year", "SED/year", "%MED/year", "ER");
@@ -162,14 +193,19 @@ int merge_campaign(const Manifest& m, std::ostream& out, std::ostream& err) {
     const double mean = zy.sum_total_jm2 / zy.years, pct = zy.sum_pct_med / zy.years;
     const std::optional<double> ratio = mean_ratio(zy);
     const std::optional<double> ambient = zy.ambient_known ? std::optional(zy.sum_ambient_outdoor_jm2 / zy.years) : std::nullopt;
+    const std::optional<dose::ZoneUncertainty> u = mean_yearly_uncertainty(zy);
+    const std::optional<double> u_jm2 = u ? std::optional(u->u_jm2()) : std::nullopt;
+    const std::optional<double> U95_jm2 = u ? std::optional(u->U95_jm2()) : std::nullopt;
     const auto text = [](const std::optional<double>& v, const char* spec) { return v ? fmt::format(fmt::runtime(spec), *v) : std::string(); };
-    csv += fmt::format("{},{},{},{},{},{:.10g},{:.10g},{:.10g},{:.10g},{:.10g},{},{}\n", station, profile, zone, zy.years, zy.days, mean,
-                       dose::jm2_to_sed(mean), pct, zy.min_total_jm2, zy.max_total_jm2, text(ambient, "{:.10g}"), text(ratio, "{:.6g}"));
+    csv += fmt::format("{},{},{},{},{},{:.10g},{:.10g},{:.10g},{:.10g},{:.10g},{},{},{},{}\n", station, profile, zone, zy.years, zy.days,
+                       mean, dose::jm2_to_sed(mean), pct, zy.min_total_jm2, zy.max_total_jm2, text(ambient, "{:.10g}"),
+                       text(ratio, "{:.6g}"), text(u_jm2, "{:.10g}"), text(U95_jm2, "{:.10g}"));
     const auto json_of = [](const std::optional<double>& v) { return v ? nlohmann::ordered_json(*v) : nlohmann::ordered_json(nullptr); };
     rows.push_back({{"station", station}, {"profile", profile}, {"zone", zone}, {"years", zy.years}, {"days", zy.days},
                     {"mean_yearly_total_jm2", mean}, {"mean_yearly_total_sed", dose::jm2_to_sed(mean)}, {"mean_yearly_total_pct_med", pct},
                     {"min_yearly_total_jm2", zy.min_total_jm2}, {"max_yearly_total_jm2", zy.max_total_jm2},
-                    {"mean_yearly_ambient_outdoor_jm2", json_of(ambient)}, {"exposure_ratio", json_of(ratio)}});
+                    {"mean_yearly_ambient_outdoor_jm2", json_of(ambient)}, {"exposure_ratio", json_of(ratio)},
+                    {"mean_yearly_u_jm2", json_of(u_jm2)}, {"mean_yearly_U95_jm2", json_of(U95_jm2)}});
     table += fmt::format("{:<16} {:<22} {:<20} {:>5} {:>14.1f} {:>10.2f} {:>10.1f} {:>6}\n", station, profile, zone, zy.years, mean,
                          dose::jm2_to_sed(mean), pct, ratio ? fmt::format("{:.3f}", *ratio) : std::string("-"));
   }

@@ -16,6 +16,7 @@
 #include "campaign/shard_hash.hpp"
 #include "campaign/shard_state.hpp"
 #include "campaign/status.hpp"
+#include "engine/dose/uncertainty.hpp"
 #include "engine/exposure/mannequin_provider.hpp"
 #include "tests/campaign/campaign_test_support.hpp"
 
@@ -229,7 +230,40 @@ TEST_F(RunShard, MergeListsWhatIsMissingThenWritesTheSameFilesTwice) {
       ++checked;
     }
     EXPECT_EQ(checked, static_cast<int>(sums.size()));
-    EXPECT_NE(summary.find(",mean_yearly_ambient_outdoor_jm2,exposure_ratio\n"), std::string::npos) << summary;
+    EXPECT_NE(summary.find(",mean_yearly_ambient_outdoor_jm2,exposure_ratio,mean_yearly_u_jm2,mean_yearly_U95_jm2\n"),
+              std::string::npos) << summary;
+  }
+  // The summary's U95 per zone: the shards' (years') budgets source by source, fully correlated
+  // sources linearly and split and bearings in quadrature, over the number of years.
+  {
+    std::map<std::string, std::pair<dose::UncertaintySum, int>> sums;  // zone -> (years' budgets, years)
+    for (const auto& sh : manifest_.shards) {
+      if (sh.station != "payerne" || sh.profile != "walker") continue;
+      const auto yearly_json = nlohmann::json::parse(read_text(manifest_.shard_dir(sh) + "/yearly_zone_doses.json"));
+      for (const auto& y : yearly_json["years"])
+        for (const auto& z : y["zones"]) {
+          dose::ZoneUncertainty u;
+          for (int i = 0; i < dose::kUncertaintySourceCount; ++i)
+            u.u_jm2_by_source[static_cast<std::size_t>(i)] =
+                z["u_jm2_by_source"][std::string(dose::to_string(static_cast<dose::UncertaintySource>(i)))].get<double>();
+          sums[z["zone"]].first.add(u);
+          ++sums[z["zone"]].second;
+        }
+    }
+    int checked = 0, lit = 0;
+    const auto summary_json = nlohmann::json::parse(read_text(merged / "summary.json"));  // kept: the loop reads into it
+    for (const auto& row : summary_json["rows"]) {
+      if (row["station"] != "payerne" || row["profile"] != "walker") continue;
+      const auto& [sum, years] = sums.at(row["zone"]);
+      ASSERT_EQ(years, 2) << row;
+      const double want = sum.total().U95_jm2() / years;
+      EXPECT_NEAR(row["mean_yearly_U95_jm2"].get<double>(), want, 1e-12 * want) << row;
+      EXPECT_NEAR(row["mean_yearly_u_jm2"].get<double>(), want / 2, 1e-12 * want) << row;
+      lit += want > 0;
+      ++checked;
+    }
+    EXPECT_EQ(checked, static_cast<int>(sums.size()));
+    EXPECT_GT(lit, 0);
   }
   // The alpine station (albedo 0.5, 1.4 times the irradiance) gets more than Payerne.
   EXPECT_NE(out2.str().find("Merged 8 shards of 4 station-profile series"), std::string::npos) << out2.str();
