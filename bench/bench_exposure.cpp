@@ -1,6 +1,7 @@
 // Exposure minute benchmarks (issue 3): one profile's full minute update (K = 16 random bearings,
 // midday summer sun, direct + diffuse + reflected) on the built-in mannequin, the DESIGN.md section 4
-// shortcuts, and the dose error of K bearings and N view-factor directions against run time.
+// shortcuts, the cost of the uncertainty budget on a daemon minute, and the dose error of K bearings
+// and N view-factor directions against run time.
 #include <benchmark/benchmark.h>
 #include <time.h>
 
@@ -19,6 +20,7 @@
 #include "common/time.hpp"
 #include "engine/exposure/mannequin_provider.hpp"
 #include "engine/exposure/profile_exposure.hpp"
+#include "engine/pipeline/minute_budget.hpp"
 #include "engine/profile/profile.hpp"
 #include "engine/sky/sky_model.hpp"
 #include "engine/solar/spa.hpp"
@@ -120,6 +122,39 @@ void BM_MinuteUpdate(benchmark::State& state, std::string resolution, int bearin
   state.counters["vertices"] = static_cast<double>(acc.vertex_count());
   state.counters["irr_calls"] = static_cast<double>(calls) / static_cast<double>(std::max<long>(minute, 1));
   state.counters["zenith_deg"] = in.sun.zenith_deg;
+}
+
+// uvdosed's minute of one profile with its uncertainty budget on or off (issue 24): add_minute with
+// the direct tables (the daemon's default), then every zone's dose as the loop reads them for its
+// daily rows; with `budget`, also the minute's budget terms (pipeline::add_to_day_budget) and
+// each zone's U95 from the day's budget, as MinuteLoop::add_to_profiles does.
+void BM_DaemonMinuteBudget(benchmark::State& state, std::string resolution, bool budget) {
+  const profile::Profile prof = all_day_profile(16);
+  auto pe = exposure::ProfileExposure::create(prof, shared_provider(resolution, true),
+                                              {.direct_table_step_deg = exposure::kDefaultDirectTableStepDeg})
+                .value();
+  auto acc = pe.new_accumulator();
+  exposure::MinuteInput in = clear_sky_minute(kMiddayMinute);
+  pipeline::PreparedMinute prepared;
+  prepared.sun.zenith_deg = in.sun.zenith_deg;
+  prepared.sun.azimuth_deg = in.sun.azimuth_deg;
+  prepared.components = in.components;
+  dose::DayBudget day_budget{dose::UncertaintySettings{}};
+  const sys_seconds first = in.minute_start_utc;
+  pe.add_minute(in, acc);  // the table's nodes for this zenith, outside the timing
+  long minute = 0;
+  double sum = 0;
+  for (auto _ : state) {
+    in.minute_start_utc = prepared.minute_start_utc = first + minutes{minute++ % 60};
+    const auto outcome = pe.add_minute(in, acc);
+    if (budget) pipeline::add_to_day_budget(day_budget, prepared, prof, outcome.period, 0.03);
+    for (const auto& z : acc.all_zone_doses()) {
+      sum += z.mean.total_jm2();
+      if (budget) sum += day_budget.zone(z.mean).U95_jm2();
+    }
+    benchmark::DoNotOptimize(sum);
+  }
+  state.counters["vertices"] = static_cast<double>(acc.vertex_count());
 }
 
 // ---- error against run time -------------------------------------------------------------------
@@ -280,6 +315,11 @@ int main(int argc, char** argv) {
     benchmark::RegisterBenchmark(("minute_update/" + r + "/K16/night").c_str(), BM_MinuteUpdate, r, 16, Case::night, sky::SkyModel::isotropic)
         ->Unit(benchmark::kMillisecond)->MeasureProcessCPUTime();
   }
+  for (const char* res : {"standard", "coarse"})
+    for (bool budget : {false, true})
+      benchmark::RegisterBenchmark(("daemon_minute/" + std::string(res) + (budget ? "/uncertainty_on" : "/uncertainty_off")).c_str(),
+                                   BM_DaemonMinuteBudget, std::string(res), budget)
+          ->Unit(benchmark::kMillisecond)->MeasureProcessCPUTime();
   int n = static_cast<int>(args.size());
   benchmark::Initialize(&n, args.data());
   benchmark::RunSpecifiedBenchmarks();
