@@ -863,10 +863,11 @@ const viewer = (() => {
     info.querySelector('.pick-zone').textContent = zoneName(z.zone);
     info.querySelector('.pick-when').textContent =
       replayed ? 'Dose by ' + profileTime(new Date(Date.parse(doses.minute) + 60000), false) : 'Dose today';
-    // The band of the live day's budget (a replayed minute's zones carry none).
-    const u95 = replayed || z.U95_jm2 === undefined ? null : z.U95_jm2;
+    // The band of the day's budget: live, the loop's; at a replayed minute, the replay's over the
+    // same minutes (the loop's U95 to the bit).
+    const u95 = z.U95_jm2 === undefined || z.U95_jm2 === null ? null : z.U95_jm2;
     info.querySelector('.pick-dose').textContent = dose(z.total_jm2);
-    info.querySelector('.pick-band').textContent = u95 === null ? '– (not kept for a replayed minute)' :
+    info.querySelector('.pick-band').textContent = u95 === null ? '– (unknown)' :
       `± ${dose(u95)} (k = 2: ${dose(Math.max(0, z.total_jm2 - u95))} to ${dose(z.total_jm2 + u95)})`;
     info.dataset.u95Jm2 = u95 === null ? '' : String(u95);
     info.querySelector('.pick-sed').textContent = z.sed.toFixed(2) + ' SED';
