@@ -2,10 +2,12 @@
 .PHONY: run test check bench fuzz clean deps deb
 
 # `make test` builds the ASan/UBSan tree once and runs every test in it, the fuzz corpora replayed
-# included (tests/fuzz), TEST_JOBS at a time; the tests labelled `serial` run alone. `make check`
-# is the edit-compile-test loop: the same tree, only the `unit` label (GoogleTest cases and corpus
-# replays). `make fuzz` builds the libFuzzer targets with clang and mutates for FUZZ_SECONDS each.
-TEST_JOBS ?= $(shell nproc)
+# included (tests/fuzz), TEST_JOBS at a time: one computing test per core (the test preset's CPU
+# slots, tests/CMakeLists.txt) and up to four beside them that mostly wait on a clock; the tests
+# labelled `serial` run alone. `make check` is the edit-compile-test loop: the same tree, only the
+# `unit` label (GoogleTest cases and corpus replays). `make fuzz` builds the libFuzzer targets with
+# clang and mutates for FUZZ_SECONDS each.
+TEST_JOBS ?= $(shell echo $$(( $$(nproc) + 4 )))
 FUZZ_SECONDS ?= 300
 
 deps:

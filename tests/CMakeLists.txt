@@ -2,7 +2,20 @@
 # process tests of the programs, and the fuzz corpora replayed under ASan (tests/fuzz).
 # Labels: `unit` (GoogleTest cases and corpus replays: `make check`), `process` (programs as
 # processes over pseudo-terminals, loopback TCP and real files), `serial` (tests that want the
-# machine to themselves: a browser, a load, a Slurm cluster, timings; run one at a time).
+# machine to themselves: a load, a Slurm cluster; run one at a time), `quiet` (no other CPU-bound
+# test beside them: a browser, kill -9 timings), `waits` (mostly asleep on a real or slow clock).
+#
+# CPU slots: ctest runs more tests than there are cores (Makefile's TEST_JOBS), but a test that
+# computes takes one slot of the `cpus` resource (ctest-resources.json, one slot per core: the
+# test preset's resource spec), so at most one per core computes at a time; the `waits` tests take
+# none and run beside them, and the `quiet` ones take every slot. Measured (docs/performance.md,
+# "The test loop"): the waiting tests use 3 to 10 % of a core over their wall time.
+cmake_host_system_information(RESULT uvdose_test_cpus QUERY NUMBER_OF_LOGICAL_CORES)
+file(WRITE ${CMAKE_BINARY_DIR}/ctest-resources.json
+  "{\"version\": {\"major\": 1, \"minor\": 0},\n"
+  " \"local\": [{\"cpus\": [{\"id\": \"0\", \"slots\": ${uvdose_test_cpus}}]}]}\n")
+set(uvdose_one_cpu "cpus:1")
+set(uvdose_every_cpu "cpus:${uvdose_test_cpus}")
 find_package(GTest REQUIRED)
 find_package(assimp REQUIRED)  # the render tests read back the PLY files they write
 include(GoogleTest)
@@ -25,9 +38,10 @@ function(uvdose_gtest name)
   target_compile_options(${name} PRIVATE ${uvdose_test_code_flags})
   if(T_ENVIRONMENT)
     gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS unit TIMEOUT ${T_TIMEOUT}
-                         ENVIRONMENT "${T_ENVIRONMENT}")
+                         RESOURCE_GROUPS ${uvdose_one_cpu} ENVIRONMENT "${T_ENVIRONMENT}")
   else()
-    gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS unit TIMEOUT ${T_TIMEOUT})
+    gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS unit TIMEOUT ${T_TIMEOUT}
+                         RESOURCE_GROUPS ${uvdose_one_cpu})
   endif()
 endfunction()
 
@@ -50,14 +64,24 @@ target_compile_definitions(uvdose_test_pch PRIVATE UVDOSE_TEST_DATA="${CMAKE_CUR
 target_precompile_headers(uvdose_test_pch PRIVATE <gtest/gtest.h> <nlohmann/json.hpp> <spdlog/spdlog.h>
   <filesystem> <string> <vector> <map> <chrono> <functional>)
 
-# uvdose_process_test(NAME TIMEOUT s [SERIAL] COMMAND ...): a program run as a process.
+# uvdose_process_test(NAME TIMEOUT s [SERIAL|QUIET|WAITS] [COST s] COMMAND ...): a program run as
+# a process, taking one CPU slot unless it is SERIAL (alone), QUIET (every slot) or WAITS (none).
+# COST: its measured seconds, so that a fresh tree (no CTestCostData yet) starts the long ones first.
 function(uvdose_process_test name)
-  cmake_parse_arguments(T "SERIAL" "TIMEOUT" "COMMAND" ${ARGN})
+  cmake_parse_arguments(T "SERIAL;QUIET;WAITS" "TIMEOUT;COST" "COMMAND" ${ARGN})
   add_test(NAME ${name} COMMAND ${T_COMMAND})
+  set_tests_properties(${name} PROPERTIES TIMEOUT ${T_TIMEOUT})
   if(T_SERIAL)
-    set_tests_properties(${name} PROPERTIES LABELS "process;serial" RUN_SERIAL TRUE TIMEOUT ${T_TIMEOUT})
+    set_tests_properties(${name} PROPERTIES LABELS "process;serial" RUN_SERIAL TRUE)
+  elseif(T_QUIET)
+    set_tests_properties(${name} PROPERTIES LABELS "process;quiet" RESOURCE_GROUPS ${uvdose_every_cpu})
+  elseif(T_WAITS)
+    set_tests_properties(${name} PROPERTIES LABELS "process;waits")
   else()
-    set_tests_properties(${name} PROPERTIES LABELS process TIMEOUT ${T_TIMEOUT})
+    set_tests_properties(${name} PROPERTIES LABELS process RESOURCE_GROUPS ${uvdose_one_cpu})
+  endif()
+  if(T_COST)
+    set_tests_properties(${name} PROPERTIES COST ${T_COST})
   endif()
 endfunction()
 
@@ -188,11 +212,11 @@ uvdose_gtest(daemon_tests LIBS uvdose_daemon SOURCES
 # --- the programs as processes ---
 set(src ${PROJECT_SOURCE_DIR})
 set(t ${CMAKE_CURRENT_SOURCE_DIR})
-uvdose_process_test(cli.sun TIMEOUT 120 COMMAND ${t}/cli/sun_cli_test.sh ${uvdose_bin} ${src})
+uvdose_process_test(cli.sun TIMEOUT 120 COST 22 COMMAND ${t}/cli/sun_cli_test.sh ${uvdose_bin} ${src})
 uvdose_process_test(cli.uvdosed_version TIMEOUT 60 COMMAND ${t}/cli/uvdosed_version_test.sh ${uvdosed_bin})
 uvdose_process_test(cli.geometry TIMEOUT 300 COMMAND ${t}/cli/geometry_cli_test.sh ${uvdose_bin})
 uvdose_process_test(cli.expose_render TIMEOUT 300 COMMAND ${t}/cli/expose_render_cli_test.sh ${uvdose_bin})
-uvdose_process_test(cli.expose_profiles TIMEOUT 300 COMMAND ${t}/cli/expose_profiles_test.sh ${uvdose_bin} ${src})
+uvdose_process_test(cli.expose_profiles TIMEOUT 300 COST 16 COMMAND ${t}/cli/expose_profiles_test.sh ${uvdose_bin} ${src})
 uvdose_process_test(cli.import TIMEOUT 300 COMMAND ${t}/cli/import_cli_test.sh ${uvdose_bin})
 # `uvdose report` from simulated minutes in a database: text, HTML (html.parser), PNG, bad input.
 uvdose_process_test(cli.report TIMEOUT 120 COMMAND ${py} ${t}/cli/report_cli_test.py ${uvdose_bin} ${uvdosed_bin} ${src})
@@ -204,29 +228,29 @@ uvdose_process_test(daemon.cmake_install TIMEOUT 300 COMMAND ${t}/daemon/install
 # the .deb of this very tree (cpack on it, no other build), lintian and a dpkg --root install.
 uvdose_process_test(packaging.manuals TIMEOUT 120
   COMMAND ${py} ${t}/packaging/manuals_test.py ${uvdose_bin} ${uvdosed_bin} ${CMAKE_BINARY_DIR} ${src})
-uvdose_process_test(packaging.deb TIMEOUT 300 COMMAND ${t}/packaging/deb_package_test.sh ${CMAKE_BINARY_DIR} ${src})
+uvdose_process_test(packaging.deb TIMEOUT 300 COST 50 COMMAND ${t}/packaging/deb_package_test.sh ${CMAKE_BINARY_DIR} ${src})
 uvdose_process_test(systemd.unit_verifies TIMEOUT 120 COMMAND ${t}/daemon/systemd_verify_test.sh ${src}/systemd ${uvdosed_bin})
 # uvdosed as a process: a simulated day end to end (against `uvdose expose`), kill -9, the one
 # minute pipeline (daemon and expose agree per profile and local day, across zones and DST),
 # signals and faults, full and vanished disks.
-uvdose_process_test(daemon.e2e_day TIMEOUT 900 COMMAND ${py} ${t}/daemon/daemon_e2e_test.py ${uvdosed_bin} ${uvdose_bin})
+uvdose_process_test(daemon.e2e_day TIMEOUT 900 COST 39 COMMAND ${py} ${t}/daemon/daemon_e2e_test.py ${uvdosed_bin} ${uvdose_bin})
 # kill -9 compares ten killed runs with an uninterrupted one to the bit: at 750x, a loaded machine
-# changes which samples each minute gets, so it runs alone.
-uvdose_process_test(daemon.kill9_restart TIMEOUT 900 SERIAL COMMAND ${py} ${t}/daemon/daemon_kill_test.py ${uvdosed_bin})
-uvdose_process_test(daemon.pipeline_equality TIMEOUT 900
+# changes which samples each minute gets, so no computing test runs beside it (waiting ones may).
+uvdose_process_test(daemon.kill9_restart TIMEOUT 900 QUIET COST 125 COMMAND ${py} ${t}/daemon/daemon_kill_test.py ${uvdosed_bin})
+uvdose_process_test(daemon.pipeline_equality TIMEOUT 900 COST 48
   COMMAND ${py} ${t}/daemon/pipeline_equality_test.py ${uvdosed_bin} ${uvdose_bin})
-uvdose_process_test(daemon.process_signals_and_faults TIMEOUT 600
+uvdose_process_test(daemon.process_signals_and_faults TIMEOUT 600 WAITS COST 60
   COMMAND ${py} ${t}/daemon/daemon_process_test.py ${uvdosed_bin} ${uvdose_bin})
-uvdose_process_test(daemon.storage_faults TIMEOUT 600 COMMAND ${py} ${t}/daemon/daemon_storage_faults_test.py ${uvdosed_bin})
+uvdose_process_test(daemon.storage_faults TIMEOUT 600 WAITS COST 18 COMMAND ${py} ${t}/daemon/daemon_storage_faults_test.py ${uvdosed_bin})
 # Issue 25: minutes stored ahead of the clock (simulated into tomorrow, then the system clock; a
 # journal record from 2100), and a -wal deleted under the daemon followed by kill -9.
-uvdose_process_test(daemon.clock_ahead TIMEOUT 600
+uvdose_process_test(daemon.clock_ahead TIMEOUT 600 WAITS COST 77
   COMMAND ${py} ${t}/daemon/daemon_clock_ahead_test.py ${uvdosed_bin} ${uvdose_bin})
 # libstdc++'s regex automaton, instantiated by this test's std::regex, trips GCC 12's
 # -Wmaybe-uninitialized at -O1 with the sanitizers (inside <bits/regex_automaton.h>, not in our code).
 set_source_files_properties(daemon/http/route_table_test.cpp PROPERTIES COMPILE_OPTIONS -Wno-maybe-uninitialized)
-uvdose_process_test(daemon.first_minute TIMEOUT 400 COMMAND ${py} ${t}/daemon/daemon_first_minute_test.py ${uvdosed_bin})
-uvdose_process_test(daemon.wal_loss TIMEOUT 300 COMMAND ${py} ${t}/daemon/daemon_wal_loss_test.py ${uvdosed_bin})
+uvdose_process_test(daemon.first_minute TIMEOUT 400 WAITS COST 64 COMMAND ${py} ${t}/daemon/daemon_first_minute_test.py ${uvdosed_bin})
+uvdose_process_test(daemon.wal_loss TIMEOUT 300 WAITS COST 8 COMMAND ${py} ${t}/daemon/daemon_wal_loss_test.py ${uvdosed_bin})
 # The web side: promtool on a live /metrics, the Prometheus and Grafana files of config/, the
 # OpenAPI document against the running server, the C++ routes and docs/api.md.
 uvdose_process_test(web.metrics_promtool TIMEOUT 400 COMMAND ${py} ${t}/daemon/metrics_promtool_test.py ${uvdosed_bin})
@@ -235,15 +259,16 @@ uvdose_process_test(config.prometheus_rules TIMEOUT 120 COMMAND ${py} ${t}/confi
 uvdose_process_test(config.grafana_dashboard TIMEOUT 400
   COMMAND ${py} ${t}/config/grafana_dashboard_test.py ${uvdosed_bin} ${src}/config/grafana/uvdose-dashboard.json)
 uvdose_process_test(web.openapi_document TIMEOUT 600 COMMAND ${py} ${t}/daemon/openapi_test.py ${uvdosed_bin})
-# Alone on the machine: the dashboard in headless chromium, 200 HTTP clients against the minute
-# loop (its deadlines), every command line of the README, a real one-node Slurm (slurm-wlm, munge).
-uvdose_process_test(web.dashboard_browser TIMEOUT 900 SERIAL
+# The dashboard in headless chromium and a real one-node Slurm (slurm-wlm, munge) with no other
+# computing test beside them; 200 HTTP clients against the minute loop's deadlines alone (they use
+# more than a core); every command line of the README.
+uvdose_process_test(web.dashboard_browser TIMEOUT 900 QUIET COST 116
   COMMAND ${py} ${t}/daemon/dashboard_browser_test.py ${uvdosed_bin} ${CMAKE_BINARY_DIR}/artefacts ${uvdose_bin})
-uvdose_process_test(web.http_load TIMEOUT 900 SERIAL
+uvdose_process_test(web.http_load TIMEOUT 900 SERIAL COST 66
   COMMAND ${py} ${t}/daemon/http_load_test.py ${uvdosed_bin} --json ${CMAKE_BINARY_DIR}/artefacts/http_load.json)
-uvdose_process_test(cli.readme_commands TIMEOUT 900 SERIAL
+uvdose_process_test(cli.readme_commands TIMEOUT 900 COST 40
   COMMAND ${py} ${t}/daemon/readme_commands_test.py ${uvdose_bin} ${uvdosed_bin})
-uvdose_process_test(campaign.slurm_array TIMEOUT 600 SERIAL COMMAND ${py} ${t}/campaign/slurm_campaign_test.py ${uvdose_bin} ${src})
+uvdose_process_test(campaign.slurm_array TIMEOUT 600 QUIET COST 16 COMMAND ${py} ${t}/campaign/slurm_campaign_test.py ${uvdose_bin} ${src})
 set_tests_properties(campaign.slurm_array PROPERTIES SKIP_RETURN_CODE 77)
 # Issue 25: two `campaign run` at once (the second refused by the output's lock), a killed run's
 # stale lock, outputs that are not the campaign's.

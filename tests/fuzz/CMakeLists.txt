@@ -19,7 +19,7 @@ function(uvdose_fuzzer name)
   else()
     add_executable(${name} ${name}.cpp standalone_main.cpp)
     add_test(NAME fuzz.corpus.${name} COMMAND ${name} ${CMAKE_CURRENT_SOURCE_DIR}/corpus/${name})
-    set_tests_properties(fuzz.corpus.${name} PROPERTIES LABELS "unit;fuzz" TIMEOUT 300
+    set_tests_properties(fuzz.corpus.${name} PROPERTIES LABELS "unit;fuzz" TIMEOUT 300 RESOURCE_GROUPS cpus:1
       ENVIRONMENT "LSAN_OPTIONS=suppressions=${CMAKE_CURRENT_SOURCE_DIR}/lsan.supp;ASAN_OPTIONS=allocator_may_return_null=1")
   endif()
   target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR})
