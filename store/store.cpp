@@ -636,8 +636,8 @@ namespace {
 // threshold, acknowledged, timezone, U95".
 AlertRow read_alert(const Statement& s) {
   AlertRow a{s.int64(0), s.int64(1), s.text(2), s.text(3), s.text(4), s.text(5), s.text(6),
-             s.text(7), s.real(8), s.real(9), s.int64(10) != 0, s.is_null(11) ? std::string() : s.text(11)};
-  a.U95 = s.optional_real(12);  // NULL: stored before schema 6
+             s.text(7), s.real(8), s.real(9), s.int64(10) != 0, s.is_null(11) ? std::string() : s.text(11),
+             s.optional_real(12) /* NULL: stored before schema 6 */, false};
   return a;
 }
 
