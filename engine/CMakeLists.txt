@@ -28,6 +28,7 @@ target_sources(uvdose_engine PRIVATE
   exposure/mannequin_provider.cpp
   pipeline/minute_pipeline.cpp
   pipeline/minute_budget.cpp
+  pipeline/table_warmer.cpp
 )
 target_link_libraries(uvdose_engine PUBLIC tomlplusplus::tomlplusplus)
 # Geometry side of the exposure engine (issue 3): mesh files, the mannequin, Embree scenes and

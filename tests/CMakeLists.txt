@@ -84,6 +84,7 @@ uvdose_gtest(engine_tests LIBS uvdose_engine assimp::assimp SOURCES
   engine/exposure/posed_body_test.cpp
   engine/exposure/finite_results_property_test.cpp
   engine/pipeline/minute_pipeline_test.cpp
+  engine/pipeline/table_warmer_test.cpp
   engine/visibility/visibility_test.cpp
   engine/visibility/view_factor_cache_test.cpp
   engine/visibility/occluders_test.cpp

@@ -26,11 +26,16 @@ DirectTable::DirectTable(std::shared_ptr<const PosedBody> body, std::vector<doub
   if (!(step_deg_ > 0 && step_deg_ <= 10)) throw std::invalid_argument("DirectTable: step_deg outside (0, 10]");
   if (!mask_.empty() && mask_.size() != body_->mesh().vertex_count())
     throw std::invalid_argument("DirectTable: mask size != vertex count");
-  nodes_.resize(static_cast<std::size_t>(std::ceil(90.0 / step_deg_)) + 1);
+  node_count_ = static_cast<std::size_t>(std::ceil(90.0 / step_deg_)) + 1;
+  nodes_ = std::make_unique<Node[]>(node_count_);
 }
 
-int DirectTable::ensure_node(std::size_t i) {
-  if (!nodes_[i].empty()) return 0;
+int DirectTable::fill_node(std::size_t i, const std::atomic<bool>* cancel) {
+  if (i >= node_count_) throw std::out_of_range("DirectTable::fill_node: no such node");
+  Node& node = nodes_[i];
+  if (node.ready.load(std::memory_order_acquire)) return 0;
+  std::lock_guard lock(node.fill);
+  if (node.ready.load(std::memory_order_relaxed)) return 0;  // filled while this thread waited
   // The node at or past the horizon is evaluated just above it: a sun at zenith 90 counts as set,
   // yet the factor of a vertical face tends to n.s there, not to 0.
   const double zenith_deg = std::min(static_cast<double>(i) * step_deg_, std::nextafter(90.0, 0.0));
@@ -40,33 +45,46 @@ int DirectTable::ensure_node(std::size_t i) {
   unit_beam.direct_normal_wm2 = 1.0;
   const std::size_t n = body_->mesh().vertex_count();
   std::vector<double> sum(n, 0.0);
+  VertexIrradiance scratch;  // per fill: two threads may fill two nodes at once
+  int calls = 0;
   for (double psi : azimuths_deg_) {
+    if (cancel && cancel->load(std::memory_order_relaxed)) return calls;  // given up: the node stays empty
     // Bearing 0 with the sun at azimuth psi is the body seeing the sun at psi from its front.
-    body_->irradiance(SunGeometry{zenith_deg, psi + offset_deg}, 0.0, unit_beam, mask_.empty() ? nullptr : &mask_, scratch_);
-    for (std::size_t v = 0; v < n; ++v) sum[v] += scratch_.direct_wm2[v];
+    body_->irradiance(SunGeometry{zenith_deg, psi + offset_deg}, 0.0, unit_beam, mask_.empty() ? nullptr : &mask_, scratch);
+    ++calls;
+    for (std::size_t v = 0; v < n; ++v) sum[v] += scratch.direct_wm2[v];
   }
   const double inv = 1.0 / static_cast<double>(azimuths_deg_.size());
-  nodes_[i].resize(n);
-  for (std::size_t v = 0; v < n; ++v) nodes_[i][v] = static_cast<float>(sum[v] * inv);
-  return static_cast<int>(azimuths_deg_.size());
+  node.values.resize(n);
+  for (std::size_t v = 0; v < n; ++v) node.values[v] = static_cast<float>(sum[v] * inv);
+  node.ready.store(true, std::memory_order_release);
+  return calls;
+}
+
+std::pair<std::size_t, std::size_t> DirectTable::nodes_for(double zenith_deg) const {
+  if (!(zenith_deg >= 0 && zenith_deg < 90)) throw std::invalid_argument("DirectTable: zenith outside [0, 90)");
+  const auto i = std::min(static_cast<std::size_t>(zenith_deg / step_deg_), node_count_ - 2);
+  return {i, i + 1};
 }
 
 int DirectTable::add(double zenith_deg, double scale, std::span<double> out) {
   if (!(zenith_deg >= 0 && zenith_deg < 90)) throw std::invalid_argument("DirectTable::add: zenith outside [0, 90)");
   if (out.size() != body_->mesh().vertex_count()) throw std::invalid_argument("DirectTable::add: out size != vertex count");
   const double x = zenith_deg / step_deg_;
-  const auto i = std::min(static_cast<std::size_t>(x), nodes_.size() - 2);
+  const auto i = std::min(static_cast<std::size_t>(x), node_count_ - 2);
   const double f = x - static_cast<double>(i);
-  const int calls = ensure_node(i) + ensure_node(i + 1);
-  const std::vector<float>& a = nodes_[i];
-  const std::vector<float>& b = nodes_[i + 1];
+  const int calls = fill_node(i) + fill_node(i + 1);
+  const std::vector<float>& a = nodes_[i].values;
+  const std::vector<float>& b = nodes_[i + 1].values;
   const double wa = scale * (1.0 - f), wb = scale * f;
   for (std::size_t v = 0; v < out.size(); ++v) out[v] += wa * a[v] + wb * b[v];
   return calls;
 }
 
 std::size_t DirectTable::nodes_filled() const {
-  return static_cast<std::size_t>(std::count_if(nodes_.begin(), nodes_.end(), [](const auto& n) { return !n.empty(); }));
+  std::size_t filled = 0;
+  for (std::size_t i = 0; i < node_count_; ++i) filled += node_ready(i) ? 1 : 0;
+  return filled;
 }
 
 std::size_t DirectTable::bytes() const { return nodes_filled() * body_->mesh().vertex_count() * sizeof(float); }

@@ -345,6 +345,12 @@ std::size_t ProfileExposure::direct_table_bytes() const {
   return bytes;
 }
 
+std::vector<std::shared_ptr<DirectTable>> ProfileExposure::direct_tables_at(std::chrono::sys_seconds minute_start_utc) const {
+  const auto period = profile_.active_period_index(minute_start_utc);
+  if (!period) return {};
+  return periods_[*period].direct_tables;
+}
+
 std::shared_ptr<const PosedBody> ProfileExposure::main_body_of_period(std::size_t period) const {
   const auto& bodies = periods_.at(period).bodies;
   if (bodies.empty()) return reference_body_;

@@ -115,6 +115,10 @@ class ProfileExposure {
 
   // Memory held by the filled nodes of this profile's direct-beam tables.
   std::size_t direct_table_bytes() const;
+  // The direct-beam tables a sunlit minute reads (those of the period in force: one per posture;
+  // none indoors, or when the period casts its own rays): what engine/pipeline's TableWarmer fills
+  // ahead of the loop. The tables are safe to fill from another thread (direct_table.hpp).
+  std::vector<std::shared_ptr<DirectTable>> direct_tables_at(std::chrono::sys_seconds minute_start_utc) const;
 
   dose::DoseAccumulator new_accumulator() const;
   // A restored state fits this profile's bodies (same layout).
