@@ -75,6 +75,7 @@ void parse_engine(TomlReader r, EngineSettings& s, const std::string& file) {
   s.threads = static_cast<int>(r.integer("threads", s.threads, 0, 256));
   s.cache_dir = resolve(file, r.string("cache_dir", ""));
   s.direct_table_step_deg = r.number("direct_table_step_deg", s.direct_table_step_deg, 0.0, 10.0);
+  s.warm_direct_tables = r.boolean("warm_direct_tables", s.warm_direct_tables);
   r.finish();
 }
 

@@ -54,6 +54,8 @@ struct EngineSettings {
   std::string cache_dir;  // view-factor cache; empty: <database dir>/cache
   // Sun-zenith step of the direct-beam tables (0: K direct ray casts every minute).
   double direct_table_step_deg = exposure::kDefaultDirectTableStepDeg;
+  // Fill the tables in the background along the day's sun path (engine/pipeline/table_warmer.hpp).
+  bool warm_direct_tables = true;
 };
 
 struct ProfileRef {

@@ -148,8 +148,25 @@ Status MinuteLoop::build_profiles(std::map<std::string, std::unique_ptr<dose::Do
     rt.lane.exposure = rt.exposure.get();
     rt.lane.daily = rt.accumulator.get();
   }
+  // The warmer reads the old profiles' tables: it stops (within one ray cast) before they go.
+  table_warmer_.reset();
   profiles_ = std::move(built);
   return Ok{};
+}
+
+void MinuteLoop::start_table_warmer() {
+  table_warmer_.reset();
+  if (!config_.engine.warm_direct_tables || config_.engine.direct_table_step_deg <= 0) return;
+  std::vector<const exposure::ProfileExposure*> exposures;
+  for (const auto& rt : profiles_) exposures.push_back(rt.exposure.get());
+  // The station's local day: the warmer plans the sun path to its midnight, then the next day's.
+  const TimeZone* zone = station_zone_;
+  auto day_end = [zone](sys_seconds minute) {
+    const auto local_day = floor<days>(zone->to_local(minute));
+    return zone->to_sys(local_day + days{1});
+  };
+  table_warmer_ = std::make_unique<pipeline::TableWarmer>(pipeline_, std::move(exposures), day_end,
+                                                          floor<seconds>(next_minute_));
 }
 
 Status MinuteLoop::initialize() {
@@ -194,6 +211,7 @@ Status MinuteLoop::initialize() {
   replay_stored_minutes();
   if (last) backfill_missing(next_minute_);
   publish_start_snapshot();
+  start_table_warmer();
   spdlog::info("minute loop ready: {} instrument(s), {} profile(s), first minute {}", config_.instruments.size(), profiles_.size(),
                format_iso8601(next_minute_));
   return Ok{};
@@ -229,6 +247,7 @@ void MinuteLoop::apply_pending_reload() {
     if (auto s = start_instruments(); !s) spdlog::error("reload: {}", s.message());
   }
   if (outbox_) outbox_->set_targets(config_.targets);
+  start_table_warmer();
   spdlog::info("configuration reloaded from {}", config_.file);
 }
 
@@ -260,6 +279,7 @@ void MinuteLoop::wait_for_samples(std::chrono::steady_clock::duration limit) {
 }
 
 void MinuteLoop::process_next_minute() {
+  if (table_warmer_) table_warmer_->follow(floor<seconds>(next_minute_));
   process_minute(next_minute_);
   next_minute_ += kMinute;
   // Between minutes: the minute just stored used the old instruments' samples; the new

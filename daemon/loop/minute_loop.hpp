@@ -32,6 +32,7 @@
 #include "engine/dose/ambient_dose.hpp"
 #include "engine/exposure/profile_exposure.hpp"
 #include "engine/pipeline/minute_pipeline.hpp"
+#include "engine/pipeline/table_warmer.hpp"
 
 namespace uvdose::daemon {
 
@@ -55,6 +56,9 @@ class MinuteLoop {
   // Processes the minute starting at resume_minute() with the samples that arrived, then moves on.
   void process_next_minute();
   std::shared_ptr<const Snapshot> snapshot() const { return snapshots_.load(); }
+  // The background filler of the profiles' direct-beam tables ([engine] warm_direct_tables;
+  // engine/pipeline/table_warmer.hpp), or null. Restarted by initialize() and each reload.
+  pipeline::TableWarmer* table_warmer() { return table_warmer_.get(); }
   // Adopts a new configuration at the next minute boundary; doses are kept.
   void request_reload(config::DaemonConfig config);
   // At shutdown: writes what memory still holds to the database or a journal. An error names the
@@ -93,6 +97,8 @@ class MinuteLoop {
   Status start_instruments();
   Status build_profiles(std::map<std::string, std::unique_ptr<dose::DoseAccumulator>>& keep);
   void apply_pending_reload();
+  // A new TableWarmer over profiles_ from next_minute_ (none when the configuration says so).
+  void start_table_warmer();
   void process_minute(UtcMillis minute);
   // The pipeline's sun and components of a minute, written into its row (status, UVI, flags).
   pipeline::PreparedMinute complete_row(store::MinuteRow& row, bool has_samples) const;
@@ -148,6 +154,9 @@ class MinuteLoop {
 
   std::mutex reload_mutex_;
   std::unique_ptr<config::DaemonConfig> pending_reload_;
+  // Fills profiles_' tables: after profiles_, so that it stops before they go (and build_profiles
+  // stops it before it replaces them).
+  std::unique_ptr<pipeline::TableWarmer> table_warmer_;
 };
 
 }  // namespace uvdose::daemon

@@ -277,6 +277,29 @@ TEST_F(MinuteLoopTest, DeadInstrumentMinutesAreMissingAndShortGapsInterpolated) 
   EXPECT_GT(snap->profiles.at(0).zones.at(0).total_jm2, dose_before);
 }
 
+// [engine] warm_direct_tables: the loop starts a table warmer, a reload stops it before the old
+// profiles go and starts one over the new profiles, and the key turns it off (at a reload too).
+TEST_F(MinuteLoopTest, AReloadReplacesTheTableWarmerAndTheKeyTurnsItOff) {
+  start();
+  ASSERT_NE(loop_->table_warmer(), nullptr);
+  minute();
+  auto same = config::parse_daemon_config(toml::parse(config_text("", 0)), (dir_ / "uvdosed.toml").string());
+  ASSERT_TRUE(same) << same.message();
+  loop_->request_reload(*same);
+  minute();  // the reload applies after this minute
+  ASSERT_NE(loop_->table_warmer(), nullptr);
+  std::string off_text = config_text("", 0);
+  off_text.replace(off_text.find("directions = 32\n"), 16, "directions = 32\nwarm_direct_tables = false\n");
+  auto off = config::parse_daemon_config(toml::parse(off_text), (dir_ / "uvdosed.toml").string());
+  ASSERT_TRUE(off) << off.message();
+  EXPECT_FALSE(off->engine.warm_direct_tables);
+  loop_->request_reload(*off);
+  minute();
+  EXPECT_EQ(loop_->table_warmer(), nullptr);
+  minute();  // the loop fills its own nodes again
+  EXPECT_EQ(count("SELECT count(*) FROM minute"), 4);
+}
+
 // What the viewer's time slider shows: the stored day replayed (DayReplay) gives the loop's own
 // per-vertex doses to the bit, through a restart, a reload and a gap interpolated after the fact.
 TEST_F(MinuteLoopTest, AReplayOfTheStoredDayGivesTheLoopsDosesToTheBit) {
