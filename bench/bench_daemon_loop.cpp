@@ -1,6 +1,9 @@
 // Daemon minute loop benchmark (issue 5): CPU and wall time of one MinuteLoop iteration (median, p99)
 // with the default configuration's profiles taken twice (10 profiles), the simulated station polled
 // over loopback Modbus TCP, a real SQLite database, and a ManualClock stepped slot by slot.
+// `--warm-tables on|off` (issue 28): with the background table warmer or without it. On, each
+// minute waits (at most the minute's real 60 s) until the warmer has filled that minute's nodes,
+// as a daemon's warmer has a real minute between two iterations; the waits are printed.
 #include <sys/resource.h>
 #include <time.h>
 #include <unistd.h>
@@ -56,6 +59,7 @@ struct Args {
   int minutes = 240;
   int warmup_minutes = 0;  // processed before the timed minutes, untimed
   int copies = 2;  // each configured profile this many times (2 x 5 = 10 profiles)
+  std::string warm_tables;  // on, off; empty: the configuration's [engine] warm_direct_tables
 };
 
 }  // namespace
@@ -74,6 +78,7 @@ int main(int argc, char** argv) {
     else if (k == "--resolution") a.resolution = v;
     else if (k == "--cache-dir") a.cache_dir = v;
     else if (k == "--start") a.start = v;
+    else if (k == "--warm-tables" && (v == "on" || v == "off")) a.warm_tables = v;
     else if (k == "--minutes" || k == "--warmup-minutes" || k == "--copies") {
       const auto n = parse_integer(v, k == "--warmup-minutes" ? 0 : 1, 100000);  // the common parser
       if (!n) {
@@ -82,7 +87,7 @@ int main(int argc, char** argv) {
       }
       (k == "--minutes" ? a.minutes : k == "--copies" ? a.copies : a.warmup_minutes) = static_cast<int>(*n);
     } else {
-      std::fprintf(stderr, "usage: %s [--config F] [--resolution R] [--cache-dir D] [--start ISO] [--warmup-minutes W] [--minutes N] [--copies C]\n", argv[0]);
+      std::fprintf(stderr, "usage: %s [--config F] [--resolution R] [--cache-dir D] [--start ISO] [--warmup-minutes W] [--minutes N] [--copies C] [--warm-tables on|off]\n", argv[0]);
       return 2;
     }
   }
@@ -93,6 +98,7 @@ int main(int argc, char** argv) {
     return 1;
   }
   if (!a.resolution.empty()) config->engine.resolution = a.resolution;
+  if (!a.warm_tables.empty()) config->engine.warm_direct_tables = a.warm_tables == "on";
   const auto originals = config->profiles;
   config->profiles.clear();
   for (int c = 0; c < a.copies; ++c)
@@ -131,7 +137,7 @@ int main(int argc, char** argv) {
 
   int slot_s = 60;
   for (const auto& ic : config->instruments) slot_s = std::min(slot_s, static_cast<int>(ic.poll_interval_s));
-  std::vector<double> thread_ms, process_ms, wall_ms;
+  std::vector<double> thread_ms, process_ms, wall_ms, warmer_wait_ms;
   long samples = 0, dosed_profile_minutes = 0;
   // The first W minutes run untimed: the direct-beam tables fill as the sun passes new zeniths,
   // so a day of warm-up shows the steady state of a daemon that has run for a while.
@@ -145,6 +151,13 @@ int main(int argc, char** argv) {
     }
     clock.set(m + seconds{60} + milliseconds(config->loop.close_delay_ms));
     loop.wait_for_samples(seconds(5));
+    if (auto* warmer = loop.table_warmer()) {
+      // A daemon's warmer works through the real minute before the iteration: here it gets as
+      // much of that minute as it needs for this minute's nodes (never more than 60 s).
+      const auto w0 = steady_clock::now();
+      warmer->wait_ready_through(floor<seconds>(m), seconds(60));
+      if (i >= a.warmup_minutes) warmer_wait_ms.push_back(duration<double, std::milli>(steady_clock::now() - w0).count());
+    }
     // Only process_next_minute is timed: the iteration the daemon's histogram measures.
     const double c0 = thread_cpu_s(), p0 = process_cpu_s();
     const auto w0 = steady_clock::now();
@@ -176,6 +189,22 @@ int main(int argc, char** argv) {
   row("loop thread CPU (CLOCK_THREAD_CPUTIME_ID)", thread_ms);
   row("process CPU, all threads (getrusage)", process_ms);
   row("wall", wall_ms);
+  // The cold start's goal (issue 28): p99 from the first minute within twice the warm p99.
+  auto head = [](const std::vector<double>& v, std::size_t n) { return std::vector<double>(v.begin(), v.begin() + std::min(n, v.size())); };
+  std::printf("\n| loop thread CPU | first minute (ms) | p99 first hour (ms) | p99 first 10 min (ms) |\n|---|---:|---:|---:|\n");
+  std::printf("| warm tables %s | %.2f | %.2f | %.2f |\n", config->engine.warm_direct_tables ? "on" : "off", thread_ms.front(),
+              percentile(head(thread_ms, 60), 0.99), percentile(head(thread_ms, 10), 0.99));
+  std::printf("| wall | %.2f | %.2f | %.2f |\n", wall_ms.front(), percentile(head(wall_ms, 60), 0.99),
+              percentile(head(wall_ms, 10), 0.99));
+  if (auto* warmer = loop.table_warmer()) {
+    const auto c = warmer->counts();
+    double total = 0;
+    for (double x : warmer_wait_ms) total += x;
+    std::printf("\ntable warmer: %zu nodes planned, %zu filled by it (%d irradiance calls); waited for it before the "
+                "first minute %.0f ms, at most %.0f ms before any minute, %.1f s in all\n",
+                c.planned, c.filled, c.irradiance_calls, warmer_wait_ms.empty() ? 0.0 : warmer_wait_ms.front(),
+                warmer_wait_ms.empty() ? 0.0 : *std::max_element(warmer_wait_ms.begin(), warmer_wait_ms.end()), total / 1e3);
+  }
   std::printf("\nsnapshot histogram: %llu iterations, mean %.2f ms wall (uvdose_loop_duration_seconds)\n",
               static_cast<unsigned long long>(snap->loop_duration_count),
               snap->loop_duration_count ? 1e3 * snap->loop_duration_sum_s / static_cast<double>(snap->loop_duration_count) : 0.0);
