@@ -5,6 +5,7 @@ find_package(SQLite3 REQUIRED)
 add_library(uvdose_store STATIC
   sqlite.cpp
   store.cpp
+  backup_rotation.cpp
   minute_journal.cpp
   minute_row.cpp
   day_replay.cpp

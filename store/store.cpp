@@ -10,6 +10,7 @@
 #include <filesystem>
 #include <limits>
 
+#include "common/atomic_file.hpp"
 #include "common/time.hpp"
 #include "common/time_zone.hpp"
 
@@ -734,14 +735,19 @@ void Store::backup_to(const std::string& path) {
     std::filesystem::remove(partial, ec);
     throw;
   }
+  // VACUUM INTO writes its target without syncing it: flushed here, so that a rotation never
+  // deletes an older copy while the new one is still in the page cache.
+  if (auto s = fsync_path(partial); !s) {
+    std::filesystem::remove(partial, ec);
+    throw SqliteError("backup: " + s.message(), SQLITE_IOERR);
+  }
   if (std::filesystem::exists(path)) {  // taken while we wrote: keep what is there
     std::filesystem::remove(partial, ec);
     throw SqliteError("backup target " + path + " already exists", SQLITE_CANTOPEN);
   }
-  std::filesystem::rename(partial, path, ec);
-  if (ec) {
+  if (auto s = rename_durably(partial, path); !s) {
     std::filesystem::remove(partial, ec);
-    throw SqliteError("backup: cannot rename " + partial + " to " + path + ": " + ec.message(), SQLITE_CANTOPEN);
+    throw SqliteError("backup: " + s.message(), SQLITE_CANTOPEN);
   }
 }
 

@@ -117,6 +117,7 @@ uvdose_gtest(drivers_tests LIBS uvdose_drivers nlohmann_json::nlohmann_json TIME
 # --- store/, station/, archive/, expose/, campaign/ ---
 uvdose_gtest(store_tests LIBS uvdose_store uvdose_station SOURCES
   store/store_test.cpp
+  store/backup_rotation_test.cpp
   store/sqlite_test.cpp
   store/minute_journal_test.cpp
   store/day_replay_test.cpp

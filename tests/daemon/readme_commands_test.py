@@ -71,6 +71,8 @@ def plan(port):
         "uvdose simulate-instrument --protocol modbus-tcp --port 1502": ("server", "1502"),
         "uvdose poll --config config/examples/modbus-tcp.toml --count 3": ("run-with-instrument", None),
         "uvdose backup --database build/demo/uvdose.db --to backup.db": ("run", lambda: make_database(demo_db)),
+        "uvdose backup --database build/demo/uvdose.db --dir backups --keep 14":
+            ("run", lambda: (make_database(demo_db), os.makedirs("backups", exist_ok=True))),
         "uvdose quarantine-future --database build/demo/uvdose.db --dry-run": ("run", lambda: make_database(demo_db)),
         "uvdosed --check-config config/uvdosed.toml": ("run", None),
         "uvdosed --check-config /usr/local/etc/uvdose/uvdosed.toml": ("run-on", "/usr/local/etc/uvdose/uvdosed.toml"),
