@@ -12,7 +12,9 @@ add_library(uvdose_campaign STATIC
   shard_runner.cpp
   local_runner.cpp
   merge.cpp
+  merge_summary.cpp
   status.cpp
+  eta.cpp
 )
 target_include_directories(uvdose_campaign PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(uvdose_campaign PUBLIC uvdose_expose uvdose_archive uvdose_engine nlohmann_json::nlohmann_json

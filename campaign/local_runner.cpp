@@ -8,10 +8,13 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <chrono>
+#include <optional>
 #include <cerrno>
 #include <cstring>
 #include <map>
 
+#include "campaign/eta.hpp"
 #include "campaign/shard_state.hpp"
 
 namespace uvdose::campaign {
@@ -35,11 +38,14 @@ pid_t start_shard(const std::string& program, const std::string& manifest, int i
   ::_exit(127);
 }
 
-void draw(std::ostream& err, std::size_t finished, std::size_t total, int running, int failed) {
+// The bar counts whole shards; the ETA (once a shard of this run finished) says how long is left.
+void draw(std::ostream& err, std::size_t finished, std::size_t total, int running, int failed,
+          const std::optional<double>& eta_s) {
   const int width = 40;
   const int bar = total == 0 ? width : static_cast<int>(finished * width / total);
   err << '\r' << '[' << std::string(bar, '=') << std::string(width - bar, ' ') << "] "
-      << fmt::format("{}/{} shards, {} running, {} failed", finished, total, running, failed) << std::flush;
+      << fmt::format("{}/{} shards, {} running, {} failed", finished, total, running, failed)
+      << (eta_s && finished < total ? ", ETA " + format_duration(*eta_s) + "   " : std::string("   ")) << std::flush;
 }
 
 }  // namespace
@@ -54,9 +60,13 @@ LocalRunSummary run_local(const Manifest& m, int jobs, const std::string& progra
   }
   const std::size_t total = m.shards.size();
   std::map<pid_t, int> running;  // pid -> shard index
+  std::map<pid_t, std::chrono::steady_clock::time_point> started;
+  std::size_t timed = 0;  // shards of this run that finished, and their wall seconds
+  double timed_seconds = 0;
   std::size_t next = 0;
   auto finished = [&] { return static_cast<std::size_t>(summary.skipped + summary.ran + summary.failed); };
-  if (progress) draw(err, finished(), total, 0, 0);
+  auto eta = [&] { return eta_seconds(total - finished(), timed, timed_seconds, std::max(1, jobs)); };
+  if (progress) draw(err, finished(), total, 0, 0, std::nullopt);
   while (next < to_run.size() || !running.empty()) {
     while (next < to_run.size() && static_cast<int>(running.size()) < std::max(1, jobs)) {
       const int index = to_run[next++];
@@ -68,6 +78,7 @@ LocalRunSummary run_local(const Manifest& m, int jobs, const std::string& progra
         continue;
       }
       running[pid] = index;
+      started[pid] = std::chrono::steady_clock::now();
     }
     if (running.empty()) break;
     int status = 0;
@@ -80,8 +91,12 @@ LocalRunSummary run_local(const Manifest& m, int jobs, const std::string& progra
     if (it == running.end()) continue;
     const int index = it->second;
     running.erase(it);
+    const double took_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - started[pid]).count();
+    started.erase(pid);
     if (WIFEXITED(status) && WEXITSTATUS(status) == 0) {
       ++summary.ran;
+      timed_seconds += took_s;  // a failure's time says nothing of a shard's (it may fail at once)
+      ++timed;
     } else {
       ++summary.failed;
       const std::string how = WIFSIGNALED(status) ? fmt::format("killed by signal {}", WTERMSIG(status))
@@ -90,7 +105,7 @@ LocalRunSummary run_local(const Manifest& m, int jobs, const std::string& progra
       err << fmt::format("uvdose campaign run: shard {} ({}) failed ({}); see {}/logs/local_{}.out\n", index,
                          m.shards[static_cast<std::size_t>(index)].id, how, m.output_dir, index);
     }
-    if (progress) draw(err, finished(), total, static_cast<int>(running.size()), summary.failed);
+    if (progress) draw(err, finished(), total, static_cast<int>(running.size()), summary.failed, eta());
   }
   if (progress) err << '\n';
   out << fmt::format("{} shards: {} run, {} done before, {} failed\n", total, summary.ran, summary.skipped, summary.failed);

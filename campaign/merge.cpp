@@ -12,6 +12,7 @@
 #include <sstream>
 
 #include "common/atomic_file.hpp"
+#include "campaign/merge_summary.hpp"
 #include "campaign/shard_state.hpp"
 #include "expose/expose_report.hpp"
 #include "engine/dose/accumulator.hpp"
@@ -151,31 +152,56 @@ int merge_campaign(const Manifest& m, std::ostream& out, std::ostream& err) {
         !write(dir / "yearly_zone_doses.json", yearly.dump(1) + "\n") || !write(dir / "monthly_zone_doses.json", monthly.dump(1) + "\n"))
       return 1;
   }
-  // The summary across stations: per station, profile and zone, the mean yearly dose.
+  // The summary across stations: per station, profile and zone, the mean yearly dose, each
+  // series' zones highest dose first (the files and the table in that one order).
+  std::vector<ZoneSummaryRow> summary_rows;
+  for (const auto& [key, zy] : zones) {
+    const auto& [station, profile, zone] = key;
+    ZoneSummaryRow r{station, profile, zone, zy.years, zy.days, zy.sum_total_jm2 / zy.years, zy.sum_pct_med / zy.years,
+                     zy.min_total_jm2, zy.max_total_jm2, std::nullopt, mean_ratio(zy)};
+    if (zy.ambient_known) r.mean_yearly_ambient_outdoor_jm2 = zy.sum_ambient_outdoor_jm2 / zy.years;
+    summary_rows.push_back(std::move(r));
+  }
+  sort_by_dose(summary_rows);
   std::string csv = "station,profile,zone,years,days,mean_yearly_total_jm2,mean_yearly_total_sed,mean_yearly_total_pct_med,"
                     "min_yearly_total_jm2,max_yearly_total_jm2,mean_yearly_ambient_outdoor_jm2,exposure_ratio\n";
   nlohmann::ordered_json rows = nlohmann::ordered_json::array();
-  std::string table = fmt::format("{:<16} {:<22} {:<20} {:>5} {:>14} {:>10} {:>10} {:>6}\n", "station", "profile", "zone", "years",
-                                  "J/m2 per year", "SED/year", "%MED/year", "ER");
-  for (const auto& [key, zy] : zones) {
-    const auto& [station, profile, zone] = key;
-    const double mean = zy.sum_total_jm2 / zy.years, pct = zy.sum_pct_med / zy.years;
-    const std::optional<double> ratio = mean_ratio(zy);
-    const std::optional<double> ambient = zy.ambient_known ? std::optional(zy.sum_ambient_outdoor_jm2 / zy.years) : std::nullopt;
-    const auto text = [](const std::optional<double>& v, const char* spec) { return v ? fmt::format(fmt::runtime(spec), *v) : std::string(); };
-    csv += fmt::format("{},{},{},{},{},{:.10g},{:.10g},{:.10g},{:.10g},{:.10g},{},{}\n", station, profile, zone, zy.years, zy.days, mean,
-                       dose::jm2_to_sed(mean), pct, zy.min_total_jm2, zy.max_total_jm2, text(ambient, "{:.10g}"), text(ratio, "{:.6g}"));
-    const auto json_of = [](const std::optional<double>& v) { return v ? nlohmann::ordered_json(*v) : nlohmann::ordered_json(nullptr); };
-    rows.push_back({{"station", station}, {"profile", profile}, {"zone", zone}, {"years", zy.years}, {"days", zy.days},
-                    {"mean_yearly_total_jm2", mean}, {"mean_yearly_total_sed", dose::jm2_to_sed(mean)}, {"mean_yearly_total_pct_med", pct},
-                    {"min_yearly_total_jm2", zy.min_total_jm2}, {"max_yearly_total_jm2", zy.max_total_jm2},
-                    {"mean_yearly_ambient_outdoor_jm2", json_of(ambient)}, {"exposure_ratio", json_of(ratio)}});
-    table += fmt::format("{:<16} {:<22} {:<20} {:>5} {:>14.1f} {:>10.2f} {:>10.1f} {:>6}\n", station, profile, zone, zy.years, mean,
-                         dose::jm2_to_sed(mean), pct, ratio ? fmt::format("{:.3f}", *ratio) : std::string("-"));
+  const auto text = [](const std::optional<double>& v, const char* spec) { return v ? fmt::format(fmt::runtime(spec), *v) : std::string(); };
+  const auto json_of = [](const std::optional<double>& v) { return v ? nlohmann::ordered_json(*v) : nlohmann::ordered_json(nullptr); };
+  for (const ZoneSummaryRow& r : summary_rows) {
+    const double mean = r.mean_yearly_jm2;
+    csv += fmt::format("{},{},{},{},{},{:.10g},{:.10g},{:.10g},{:.10g},{:.10g},{},{}\n", r.station, r.profile, r.zone, r.years, r.days,
+                       mean, dose::jm2_to_sed(mean), r.mean_yearly_pct_med, r.min_yearly_jm2, r.max_yearly_jm2,
+                       text(r.mean_yearly_ambient_outdoor_jm2, "{:.10g}"), text(r.exposure_ratio, "{:.6g}"));
+    rows.push_back({{"station", r.station}, {"profile", r.profile}, {"zone", r.zone}, {"years", r.years}, {"days", r.days},
+                    {"mean_yearly_total_jm2", mean}, {"mean_yearly_total_sed", dose::jm2_to_sed(mean)},
+                    {"mean_yearly_total_pct_med", r.mean_yearly_pct_med}, {"min_yearly_total_jm2", r.min_yearly_jm2},
+                    {"max_yearly_total_jm2", r.max_yearly_jm2}, {"mean_yearly_ambient_outdoor_jm2", json_of(r.mean_yearly_ambient_outdoor_jm2)},
+                    {"exposure_ratio", json_of(r.exposure_ratio)}});
+  }
+  SkinTypes skin_types;
+  for (const auto& [key, ser] : series) skin_types[key] = ser.skin_type;
+  const std::string table = summary_table(summary_rows, skin_types);
+  // Per series, its chart beside its merged files (the rows of one series are contiguous).
+  for (std::size_t i = 0; i < summary_rows.size();) {
+    std::size_t j = i;
+    while (j < summary_rows.size() && summary_rows[j].station == summary_rows[i].station &&
+           summary_rows[j].profile == summary_rows[i].profile)
+      ++j;
+    const std::vector<ZoneSummaryRow> one(summary_rows.begin() + static_cast<long>(i), summary_rows.begin() + static_cast<long>(j));
+    auto png = zone_doses_png(one, skin_types[{one.front().station, one.front().profile}]);
+    if (!png) {
+      err << "uvdose campaign merge: " << one.front().station << "/" << one.front().profile << ": " << png.message() << "\n";
+      return 1;
+    }
+    if (!write(merged / one.front().station / one.front().profile / "zone_doses.png", *png)) return 1;
+    i = j;
   }
   const nlohmann::ordered_json summary = {{"campaign", m.campaign_name}, {"shards", m.shards.size()}, {"rows", rows}};
-  if (!write(merged / "summary.csv", csv) || !write(merged / "summary.json", summary.dump(1) + "\n")) return 1;
-  out << table;
+  if (!write(merged / "summary.csv", csv) || !write(merged / "summary.json", summary.dump(1) + "\n") ||
+      !write(merged / "summary.txt", table))
+    return 1;
+  out << table << "\n";
   out << fmt::format("Merged {} shards of {} station-profile series into {}\n", m.shards.size(), series.size(), merged.string());
   return 0;
 }

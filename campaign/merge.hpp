@@ -1,7 +1,8 @@
 // `uvdose campaign merge MANIFEST`: checks that every shard is done (else lists the missing and
 // failed ones and why, and writes nothing), then writes per station and profile the yearly and
 // monthly zone doses of all its shards (CSV and JSON, under output/merged/<station>/<profile>/)
-// and a summary across stations (merged/summary.csv, .json; a table on `out`). The files depend
+// and a summary across stations, each series's zones highest dose first (merged/summary.csv, .json,
+// .txt: the table also on `out`; merged/<station>/<profile>/zone_doses.png, a bar chart). The files depend
 // only on the shards' results, so they are the same whichever runner made the shards.
 #pragma once
 

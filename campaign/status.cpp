@@ -3,12 +3,14 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <array>
 #include <cstdio>
 #include <limits>
 #include <memory>
 #include <sstream>
 
+#include "campaign/eta.hpp"
 #include "campaign/shard_state.hpp"
 #include "campaign/slurm_script.hpp"
 #include "common/parse_number.hpp"
@@ -116,6 +118,15 @@ int campaign_status(const Manifest& m, bool use_slurm, std::ostream& out) {
   if (counts[ShardState::done] > 0)
     out << fmt::format("  done shards took {:.1f} s in all, {:.1f} s each on average\n", done_seconds,
                        done_seconds / counts[ShardState::done]);
+  // The ETA from the done shards' mean, at as many at once as are running now (one when none is).
+  const std::size_t left = m.shards.size() - static_cast<std::size_t>(counts[ShardState::done]);
+  if (left > 0)
+    if (const auto eta = eta_seconds(left, static_cast<std::size_t>(counts[ShardState::done]), done_seconds,
+                                     counts[ShardState::running])) {
+      const int at_once = std::max(1, counts[ShardState::running]);
+      out << fmt::format("  ETA about {} for the {} shard(s) left, {} at once (from the done shards' mean)\n",
+                         format_duration(*eta), left, at_once);
+    }
   out << lines;
   return counts[ShardState::done] == static_cast<int>(m.shards.size()) ? 0 : 3;
 }

@@ -61,6 +61,7 @@ target_sources(uvdose_geometry PRIVATE
   render/image.cpp
   render/render.cpp
   render/zone_render.cpp
+  render/chart.cpp
 )
 # The MakeHuman body (issue 12): the CC0 assets and the posture files compiled in, the rig, postures
 # (forward kinematics), dosimetry zones, per-zone decimation (meshoptimizer) and the posed body.

@@ -31,7 +31,7 @@ void text_centred(render::Image& img, int cx, int y, const std::string& s, int s
   render::draw_text(img, cx - render::text_width_px(s, scale) / 2, y, s, kBlack, scale);
 }
 
-std::string tick_label(double v) { return fmt::format("{:g}", std::round(v * 1e6) / 1e6); }
+using render::tick_label;
 
 // The frame: title, grid and ticks of the left axis (and of the right one when given), the axes'
 // names at their tops and the x axis name below.
@@ -93,13 +93,6 @@ struct Slots {
 };
 
 }  // namespace
-
-ValueAxis round_axis(double top, int max_ticks, double fallback_top) {
-  if (!std::isfinite(top) || top <= 0) top = fallback_top;
-  const double raw = top / max_ticks, p = std::pow(10.0, std::floor(std::log10(raw)));
-  const double step = raw / p <= 1 ? p : raw / p <= 2 ? 2 * p : raw / p <= 5 ? 5 * p : 10 * p;
-  return ValueAxis{std::ceil(top / step - 1e-9) * step, step};
-}
 
 Result<std::string> month_png(const MonthReport& m, const ReportContext& c) {
   render::Image img(kPlotWidthPx, kPlotHeightPx, kWhite);

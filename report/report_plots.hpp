@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "common/result.hpp"
+#include "engine/render/chart.hpp"
 #include "report/uv_report.hpp"
 
 namespace uvdose::report {
@@ -17,12 +18,9 @@ inline constexpr int kPlotHeightPx = 640;
 // The plotting area inside the image: the axes' labels and the legend live in the margins.
 inline constexpr int kPlotLeftPx = 110, kPlotRightPx = 110, kPlotTopPx = 90, kPlotBottomPx = 110;
 
-// A value axis from 0 to a round top, with a round step (1, 2 or 5 times a power of ten) giving
-// at most `max_ticks` intervals. `top` <= 0 or not finite gives 0..`fallback_top`.
-struct ValueAxis {
-  double top = 1, step = 1;
-};
-ValueAxis round_axis(double top, int max_ticks, double fallback_top);
+// The round value axis is the one of every figure (engine/render/chart.hpp).
+using render::round_axis;
+using render::ValueAxis;
 
 Result<std::string> month_png(const MonthReport& month, const ReportContext& context);
 Result<std::string> year_png(const YearReport& year, const ReportContext& context);

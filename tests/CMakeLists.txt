@@ -152,6 +152,7 @@ uvdose_gtest(campaign_tests LIBS uvdose_campaign TIMEOUT 300 SOURCES
   campaign/plan_test.cpp
   campaign/shard_runner_test.cpp
   campaign/output_guard_test.cpp
+  campaign/merge_summary_test.cpp
 )
 
 # --- daemon/: alerts, process plumbing, the HTTP API, the minute loop ---

@@ -4,6 +4,8 @@
 #include "campaign/shard_runner.hpp"
 
 #include <gtest/gtest.h>
+
+#include <limits>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -187,6 +189,12 @@ TEST_F(RunShard, MergeListsWhatIsMissingThenWritesTheSameFilesTwice) {
   EXPECT_NE(err.str().find("7 of 8 shards not done"), std::string::npos) << err.str();
   EXPECT_NE(err.str().find("shard 1 (payerne.walker.2024): pending"), std::string::npos) << err.str();
   EXPECT_FALSE(fs::exists(dir_ / "out/merged"));
+  {  // One shard done: the status has an ETA for the other seven from its duration.
+    std::ostringstream status;
+    EXPECT_EQ(campaign_status(manifest_, false, status), 3);
+    EXPECT_NE(status.str().find("ETA about "), std::string::npos) << status.str();
+    EXPECT_NE(status.str().find(" for the 7 shard(s) left, 1 at once"), std::string::npos) << status.str();
+  }
   for (int i = 1; i < 8; ++i) ASSERT_EQ(run(i), 0) << i << err_;
   std::ostringstream out2, err2;
   ASSERT_EQ(merge_campaign(manifest_, out2, err2), 0) << err2.str();
@@ -230,6 +238,22 @@ TEST_F(RunShard, MergeListsWhatIsMissingThenWritesTheSameFilesTwice) {
     }
     EXPECT_EQ(checked, static_cast<int>(sums.size()));
     EXPECT_NE(summary.find(",mean_yearly_ambient_outdoor_jm2,exposure_ratio\n"), std::string::npos) << summary;
+  }
+  // For people: each series' zones highest dose first, in the table, the files and a chart per series.
+  {
+    double last_jm2 = std::numeric_limits<double>::infinity();
+    const auto summary_json = nlohmann::json::parse(read_text(merged / "summary.json"));
+    for (const auto& row : summary_json["rows"]) {
+      if (row["station"] != "payerne" || row["profile"] != "walker") continue;
+      EXPECT_LE(row["mean_yearly_total_jm2"].get<double>(), last_jm2) << row;
+      last_jm2 = row["mean_yearly_total_jm2"].get<double>();
+    }
+    EXPECT_NE(out2.str().find("dose J/m2/year"), std::string::npos) << out2.str();
+    EXPECT_EQ(read_text(merged / "summary.txt") + "\n", out2.str().substr(0, read_text(merged / "summary.txt").size() + 1));
+    for (const char* series : {"payerne/walker", "alpine/sitter"}) {
+      const std::string png = read_text(merged / series / "zone_doses.png");
+      EXPECT_EQ(png.substr(0, 4), "\x89PNG") << series;
+    }
   }
   // The alpine station (albedo 0.5, 1.4 times the irradiance) gets more than Payerne.
   EXPECT_NE(out2.str().find("Merged 8 shards of 4 station-profile series"), std::string::npos) << out2.str();
