@@ -71,6 +71,19 @@ ViewFrame view_frame(View view) {
   return {{0, -1, 0}, {-1, 0, 0}, {0, 0, 1}};
 }
 
+void draw_view_labels(Image& image, View view, int x, int y, int width_px, int height_px, Rgb8 colour, int scale) {
+  const bool side = view == View::left || view == View::right;
+  draw_text(image, x + 4 * scale, y + 4 * scale, std::string(to_string(view)) + (side ? " side" : ""), colour, scale);
+  if (side) return;
+  // The image's right axis in body coordinates: the body's right is +x (geometry/body_zones.cpp).
+  const bool body_right_on_image_right = view_frame(view).right.x > 0;
+  const std::string on_left = body_right_on_image_right ? "left" : "right";
+  const std::string on_right = body_right_on_image_right ? "right" : "left";
+  const int text_y = y + height_px - text_height_px(scale) - 4 * scale;
+  draw_text(image, x + 4 * scale, text_y, on_left, colour, scale);
+  draw_text(image, x + width_px - 4 * scale - text_width_px(on_right, scale), text_y, on_right, colour, scale);
+}
+
 Rgb8 background_colour(bool dark) { return dark ? Rgb8{24, 24, 28} : Rgb8{255, 255, 255}; }
 Rgb8 foreground_colour(bool dark) { return dark ? Rgb8{235, 235, 235} : Rgb8{0, 0, 0}; }
 
@@ -222,7 +235,7 @@ Image compose_figure(std::span<const Image> views, std::span<const View> names, 
   const int s = l.text_scale;
   for (std::size_t i = 0; i < views.size(); ++i) {
     fig.blit(views[i], l.view_x_px(int(i)), l.title_height_px);
-    if (i < names.size()) draw_text(fig, l.view_x_px(int(i)) + 4 * s, l.title_height_px + 4 * s, to_string(names[i]), fg, s);
+    if (i < names.size()) draw_view_labels(fig, names[i], l.view_x_px(int(i)), l.title_height_px, w, h, fg, s);
   }
   // Title: centred over the figure, at a smaller scale when it would not fit.
   int ts = s;

@@ -51,6 +51,13 @@ struct BodyRenderOptions {
 Rgb8 background_colour(bool dark);
 Rgb8 foreground_colour(bool dark);  // text, ticks and frames
 
+// A view's caption and its sides, drawn on a view of `width_px` x `height_px` at (x, y): the
+// caption top-left ("front", "left side": the body seen from its left), and on views that show
+// both sides of the body the words "right" and "left" at the bottom corners where the body's
+// right and left are (a front view has the body's right on the image's left), so that zones
+// such as cheek_left and cheek_right are told apart on a map without zone names.
+void draw_view_labels(Image& image, View view, int x, int y, int width_px, int height_px, Rgb8 colour, int scale);
+
 // The primary-ray hits of one view, kept so that several colourings (colour maps) share one trace.
 struct ViewHits {
   View view = View::front;

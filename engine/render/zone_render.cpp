@@ -55,7 +55,7 @@ Result<std::string> render_zone_png(const geometry::Mesh& mesh, std::span<const 
   draw_text(figure, 6 * scale, 5 * scale, options.title, fg, scale);
   for (std::size_t i = 0; i < views.size(); ++i) {
     figure.blit(renderer->render(views[i], colours, ro, mpp), int(i) * ro.width_px, title_px);
-    draw_text(figure, int(i) * ro.width_px + 6 * scale, title_px + 4 * scale, std::string(to_string(views[i])), fg, scale);
+    draw_view_labels(figure, views[i], int(i) * ro.width_px, title_px, ro.width_px, ro.height_px, fg, scale);
   }
   int k = 0;
   for (std::size_t z = 0; z < present.size(); ++z) {

@@ -12,6 +12,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <tuple>
 
 #include "engine/geometry/mannequin.hpp"
 #include "engine/geometry/mesh_io.hpp"
@@ -341,7 +342,8 @@ TEST_F(SphereRender, DosePngHasTheLayoutSizeColourBarTicksAndTitle) {
   ASSERT_TRUE(untitled);
   EXPECT_EQ(title_ink(*untitled), 0);
   // The body, high on top: viridis yellow-green near the top of the sphere, purple near its bottom.
-  const Extent e = body_extent(*im, 0, 200, l.title_height_px + 12 * l.text_scale, l.height_px, bg);
+  // Between the view's caption and the row of its side words ("right", "left") at the bottom.
+  const Extent e = body_extent(*im, 0, 200, l.title_height_px + 12 * l.text_scale, l.height_px - 12 * l.text_scale, bg);
   ASSERT_GT(e.y1, e.y0);
   const Rgb8 top = im->at(100, e.y0 + 10), bottom = im->at(100, e.y1 - 10);
   EXPECT_GT(int(top[1]), int(top[2]) + 60);
@@ -406,7 +408,8 @@ TEST(MannequinRender, HeadIsHighAndFeetLowAndTheFigureIsSavedAsAnArtefact) {
     const FigureLayout l = figure_layout(2, 400, 800);
     ASSERT_EQ(im->width_px, l.width_px);
     const Rgb8 bg = background_colour(false);
-    const Extent e = body_extent(*im, 0, 400, l.title_height_px + 12 * l.text_scale, l.height_px, bg);
+    const Extent e =
+        body_extent(*im, 0, 400, l.title_height_px + 12 * l.text_scale, l.height_px - 12 * l.text_scale, bg);
     ASSERT_GT(e.y1 - e.y0, 600);  // a 1.75 m body over 90 % of 800 px
     // The head (top rows) and a foot (bottom rows): the middle of the first run of body pixels in
     // the row, away from the anti-aliased silhouette.
@@ -469,6 +472,29 @@ TEST(DosePly, StringParsesBackWithItsVerticesAndColours) {
   const std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
   fs::remove(file);
   EXPECT_EQ(bytes, ply);
+}
+
+// Issue 27: a map without zone names still says which side is the body's right. A front view
+// shows the body's right on the image's left (the camera faces the body), a back view the other
+// way round; side views are named as sides.
+TEST(ViewLabels, FrontAndBackSpellTheBodysSidesWhereTheyAre) {
+  const Rgb8 white{255, 255, 255}, black{0, 0, 0};
+  const int w = 200, h = 300, scale = 1;
+  const int y = h - text_height_px(scale) - 4;
+  const auto expected = [&](const std::string& caption, const std::string& at_left, const std::string& at_right) {
+    Image im(w, h, white);
+    draw_text(im, 4, 4, caption, black, scale);
+    if (!at_left.empty()) draw_text(im, 4, y, at_left, black, scale);
+    if (!at_right.empty()) draw_text(im, w - 4 - text_width_px(at_right, scale), y, at_right, black, scale);
+    return im.rgb;
+  };
+  for (const auto& [view, caption, at_left, at_right] :
+       {std::tuple{View::front, "front", "right", "left"}, std::tuple{View::back, "back", "left", "right"},
+        std::tuple{View::left, "left side", "", ""}, std::tuple{View::right, "right side", "", ""}}) {
+    Image im(w, h, white);
+    draw_view_labels(im, view, 0, 0, w, h, black, scale);
+    EXPECT_EQ(im.rgb, expected(caption, at_left, at_right)) << caption;
+  }
 }
 
 }  // namespace
