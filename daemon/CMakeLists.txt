@@ -27,6 +27,7 @@ add_library(uvdose_daemon STATIC
   loop/snapshot.cpp
   http/api_json.cpp
   http/api_routes.cpp
+  http/snapshot_png.cpp
   http/body_cache.cpp
   http/route_table.cpp
   http/alert_routes.cpp

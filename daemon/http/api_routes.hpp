@@ -64,6 +64,12 @@ struct ApiState {
   std::shared_ptr<const daemon::Snapshot> profiles_of;
   std::shared_ptr<const std::string> profiles_text;
 
+  // /snapshot.png, rendered once per minute (held while it renders, so that a burst of
+  // publishers at the turn of a minute renders it once).
+  std::mutex snapshot_png_mutex;
+  std::int64_t snapshot_png_minute = std::numeric_limits<std::int64_t>::min();
+  std::shared_ptr<const std::string> snapshot_png;
+
   std::shared_ptr<const std::string> profiles_document(const std::shared_ptr<const daemon::Snapshot>& s);
   // `kind` is a PNG view ("front", ...) or "ply"; `scale` names the colour scale ("profile" or
   // "shared", part of the cache key: two pictures per view at most) whose top is scale_max_jm2.
@@ -101,6 +107,8 @@ void get_export_csv(ApiState& api, const httplib::Request& req, httplib::Respons
 void get_daily(ApiState& api, const httplib::Request& req, httplib::Response& res, Admission& admission);
 void get_events(ApiState& api, const httplib::Request& req, httplib::Response& res, Admission& admission);
 void get_metrics(ApiState& api, const httplib::Request& req, httplib::Response& res, Admission& admission);
+// snapshot_png.cpp's picture: the station's static image for publishing.
+void get_snapshot_png(ApiState& api, const httplib::Request& req, httplib::Response& res, Admission& admission);
 // alert_routes.cpp: the alert list (active ones grouped by rule) and acknowledging.
 void get_alerts(ApiState& api, const httplib::Request& req, httplib::Response& res, Admission& admission);
 void post_alert_acknowledge(ApiState& api, const httplib::Request& req, httplib::Response& res, Admission& admission);

@@ -55,6 +55,8 @@ constexpr std::array kRoutes = {
     Route{"GET", R"(/api/v1/openapi\.json)", "/api/v1/openapi.json", get_openapi, Access::read, Cost::cheap,
           Needs::nothing},
     Route{"GET", "/metrics", "/metrics", get_metrics, Access::read, Cost::cheap, Needs::nothing},
+    // Rendered once per minute and cached (ApiState::snapshot_png): cheap after the first request.
+    Route{"GET", R"(/snapshot\.png)", "/snapshot.png", get_snapshot_png, Access::read, Cost::cheap, Needs::first_minute},
 };
 
 // A slot of a counted limit (exports, streams): given back when its last holder lets it go.

@@ -4,9 +4,13 @@
 #include <gtest/gtest.h>
 
 #include <chrono>
+#include <cstdlib>
 #include <thread>
 #include <vector>
 
+#include "daemon/http/snapshot_png.hpp"
+#include "engine/render/image.hpp"
+#include "report/report_plots.hpp"
 #include "tests/daemon/http/api_fixture.hpp"
 
 namespace uvdose::http::testing {
@@ -63,6 +67,31 @@ TEST_F(ApiRoutes, MapsInBothFormats) {
   EXPECT_EQ(r->body, "ply\ngardener");
   expect_problem(client_->Get("/api/v1/profiles/gardener/map.png?view=under"), 400);
   expect_problem(client_->Get("/api/v1/profiles/nobody/map.ply"), 404);
+}
+
+// Issue 27: the static picture for publishing, rendered on the server once per minute.
+TEST_F(ApiRoutes, SnapshotPngIsOnePictureOfTheMinuteCachedForAMinute) {
+  start(minute_snapshot());
+  auto r = client_->Get("/snapshot.png");
+  ASSERT_TRUE(r && r->status == 200) << (r ? r->body : "no answer");
+  EXPECT_EQ(r->get_header_value("Content-Type"), "image/png");
+  EXPECT_EQ(r->get_header_value("Cache-Control"), "max-age=60");
+  ASSERT_GT(r->body.size(), 8u);
+  EXPECT_EQ(r->body.substr(0, 8), std::string("\x89PNG\r\n\x1a\n", 8));
+  auto image = render::decode_png(r->body);
+  ASSERT_TRUE(image) << image.message();
+  EXPECT_EQ(image->width_px, kSnapshotWidthPx);
+  if (const char* keep = std::getenv("UVDOSE_ARTEFACT_DIR")) (void)render::write_bytes(std::string(keep) + "/snapshot.png", r->body);
+  // The heading, the day's curve (report::kPlotHeightPx) and the gardener's zones (one bar).
+  EXPECT_GT(image->height_px, 110 + report::kPlotHeightPx + 100);
+  auto again = client_->Get("/snapshot.png");
+  ASSERT_TRUE(again && again->status == 200);
+  EXPECT_EQ(again->body, r->body) << "the same minute: the cached picture";
+}
+
+TEST_F(ApiRoutes, SnapshotPngWaitsForTheFirstMinute) {
+  start(configuration_snapshot());
+  expect_problem(client_->Get("/snapshot.png"), 503);
 }
 
 TEST_F(ApiRoutes, HistoryAndExport) {
