@@ -153,6 +153,7 @@ uvdose_gtest(drivers_tests LIBS uvdose_drivers nlohmann_json::nlohmann_json TIME
 # --- store/, station/, archive/, expose/, campaign/ ---
 uvdose_gtest(store_tests LIBS uvdose_store uvdose_station SOURCES
   store/store_test.cpp
+  store/backup_rotation_test.cpp
   store/sqlite_test.cpp
   store/minute_journal_test.cpp
   store/day_replay_test.cpp
@@ -187,6 +188,7 @@ uvdose_gtest(campaign_tests LIBS uvdose_campaign TIMEOUT 300 SOURCES
   campaign/plan_test.cpp
   campaign/shard_runner_test.cpp
   campaign/output_guard_test.cpp
+  campaign/merge_summary_test.cpp
 )
 
 # --- daemon/: alerts, process plumbing, the HTTP API, the minute loop ---
