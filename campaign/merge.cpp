@@ -188,7 +188,7 @@ int merge_campaign(const Manifest& m, std::ostream& out, std::ostream& err) {
   for (const auto& [key, zy] : zones) {
     const auto& [station, profile, zone] = key;
     ZoneSummaryRow r{station, profile, zone, zy.years, zy.days, zy.sum_total_jm2 / zy.years, zy.sum_pct_med / zy.years,
-                     zy.min_total_jm2, zy.max_total_jm2, std::nullopt, mean_ratio(zy)};
+                     zy.min_total_jm2, zy.max_total_jm2, std::nullopt, mean_ratio(zy), std::nullopt, std::nullopt};
     if (zy.ambient_known) r.mean_yearly_ambient_outdoor_jm2 = zy.sum_ambient_outdoor_jm2 / zy.years;
     if (const std::optional<dose::ZoneUncertainty> u = mean_yearly_uncertainty(zy)) {
       r.mean_yearly_u_jm2 = u->u_jm2();

@@ -196,7 +196,7 @@ TEST_F(ImportJob, DosesOfImportedDaysAreStoredAndADayWithDosesIsKept) {
   {  // The daemon's own doses of 22 June, stored before the import.
     auto db = store::Store::open(o.database_path);
     ASSERT_TRUE(db) << db.message();
-    ASSERT_EQ(db->import_doses({{"walker", "head", "2024-06-22", 1, 2, 3, 6, 7, "Europe/Zurich", std::nullopt, std::nullopt}}), 1);
+    ASSERT_EQ(db->import_doses({{"walker", "head", "2024-06-22", 1, 2, 3, 6, 7, "Europe/Zurich", std::nullopt, std::nullopt, std::nullopt, std::nullopt}}), 1);
   }
   o.station_path = (dir_ / "uvdosed.toml").string();
   o.summary_json = (dir_ / "summary.json").string();

@@ -31,7 +31,7 @@ MinuteCommit record(std::int64_t t) {
   c.replaced.back().minute_utc_s = t - 60;
   c.replaced.back().status = MinuteStatus::interpolated;
   c.raw.push_back(RawSampleRow{t * 1000, "sim", "global", "global", "wm2", "ok", "bad \xff byte", 0.1, std::nullopt});
-  c.doses.push_back(DoseRow{"walker", "nose", "2024-06-21", 1.0 / 3.0, 2, 3, 5.0 + 1.0 / 3.0, 7, "Europe/Zurich", 0.1 + 1.0 / 3.0, std::nullopt});
+  c.doses.push_back(DoseRow{"walker", "nose", "2024-06-21", 1.0 / 3.0, 2, 3, 5.0 + 1.0 / 3.0, 7, "Europe/Zurich", 0.1 + 1.0 / 3.0, std::nullopt, std::nullopt, std::nullopt});
   c.states.push_back(StateRow{"walker", "2024-06-21", t, {std::byte{0}, std::byte{0xff}, std::byte{0x7f}}, "Europe/Zurich"});
   return c;
 }

@@ -60,7 +60,7 @@ class StoreTest : public ::testing::Test {
     c.minute.zenith_deg = 40;
     c.minute.azimuth_deg = 180;
     c.minute.elevation_deg = 50;
-    c.doses.push_back(DoseRow{"gardener", "forehead", "2024-06-21", dose, 0, 0, dose, dose, "Europe/Zurich", std::nullopt, std::nullopt});
+    c.doses.push_back(DoseRow{"gardener", "forehead", "2024-06-21", dose, 0, 0, dose, dose, "Europe/Zurich", std::nullopt, std::nullopt, std::nullopt, std::nullopt});
     c.states.push_back(StateRow{"gardener", "2024-06-21", t, {std::byte{1}, std::byte{2}, std::byte(dose)}, "Europe/Zurich"});
     return c;
   }
@@ -261,7 +261,7 @@ TEST_F(StoreTest, SchemaFiveMigratesToSixKeepingEveryRowWithoutAnUncertainty) {
   EXPECT_DOUBLE_EQ(day5[0].u_jm2.value(), 0.4);
   EXPECT_DOUBLE_EQ(day5[0].U95_jm2.value(), 0.8);
   EXPECT_FALSE(day5[1].U95_jm2.has_value());  // shoulders: still the old row
-  AlertRow a{0, 180, "r", "gardener", "forehead", "2024-06-05", "dose", "new", 130, 100, false, "Europe/Zurich"};
+  AlertRow a{0, 180, "r", "gardener", "forehead", "2024-06-05", "dose", "new", 130, 100, false, "Europe/Zurich", std::nullopt, false};
   a.U95 = 12.5;
   ASSERT_TRUE(s->insert_alert(a));
   const auto alerts = s->alerts(10, false);
@@ -372,7 +372,7 @@ TEST_F(StoreTest, NewerSchemaIsRefused) {
 
 TEST_F(StoreTest, AlertFiresOncePerRuleProfileZoneAndDay) {
   auto s = Store::open(path_);
-  AlertRow a{0, 100, "forehead-1sed", "gardener", "forehead", "2024-06-21", "dose", "1 SED reached", 100, 100, false, "Europe/Zurich"};
+  AlertRow a{0, 100, "forehead-1sed", "gardener", "forehead", "2024-06-21", "dose", "1 SED reached", 100, 100, false, "Europe/Zurich", std::nullopt, false};
   auto first = s->insert_alert(a);
   ASSERT_TRUE(first.has_value());
   EXPECT_FALSE(s->insert_alert(a).has_value());
@@ -384,7 +384,7 @@ TEST_F(StoreTest, AlertFiresOncePerRuleProfileZoneAndDay) {
 
 TEST_F(StoreTest, OutboxIdempotencyAndBackoff) {
   auto s = Store::open(path_);
-  auto id = s->insert_alert(AlertRow{0, 1, "r", "p", "z", "d", "dose", "m", 1, 1, false, "UTC"});
+  auto id = s->insert_alert(AlertRow{0, 1, "r", "p", "z", "d", "dose", "m", 1, 1, false, "UTC", std::nullopt, false});
   OutboxRow r;
   r.alert_id = *id;
   r.target = "webhook:ops";

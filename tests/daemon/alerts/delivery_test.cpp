@@ -25,7 +25,7 @@ fs::path temp_dir(const std::string& name) {
 }
 
 std::int64_t enqueue(store::Store& s, const std::string& zone, const std::string& target) {
-  auto id = s.insert_alert(store::AlertRow{0, 1, "rule", "gardener", zone, "2024-06-21", "dose", "m", 1, 1, false, "Europe/Zurich"});
+  auto id = s.insert_alert(store::AlertRow{0, 1, "rule", "gardener", zone, "2024-06-21", "dose", "m", 1, 1, false, "Europe/Zurich", std::nullopt, false});
   store::OutboxRow r;
   r.alert_id = *id;
   r.target = target;

@@ -160,7 +160,7 @@ TEST_F(ApiRoutes, DailyRowsCarryTheirAmbientExposureRatioAndU95) {
     c.minute.status = store::MinuteStatus::measured;
     c.doses.push_back(store::DoseRow{"gardener", "forehead", "2024-06-22", 30, 10, 2, 42, 60, "Europe/Zurich", 168.0, 400.0,
                                      2.5, 5.0});
-    c.doses.push_back(store::DoseRow{"gardener", "nose", "2024-06-22", 0, 0, 0, 0, 0, "Europe/Zurich", 0.0, 400.0});
+    c.doses.push_back(store::DoseRow{"gardener", "nose", "2024-06-22", 0, 0, 0, 0, 0, "Europe/Zurich", 0.0, 400.0, std::nullopt, std::nullopt});
     store->commit_minute(c);
   }
   start(minute_snapshot());

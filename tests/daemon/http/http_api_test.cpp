@@ -232,13 +232,13 @@ TEST_F(HttpApiTest, ActiveAlertsEndWithTheirDayOrStayUntilAcknowledgedAndComeGro
     auto store = store::Store::open(db_);
     ASSERT_TRUE(store);
     // Yesterday's alert of a day-end rule is over; yesterday's of a sticky rule is not.
-    store->insert_alert(store::AlertRow{0, kT0 - 86400, "r1", "gardener", "nose", "2024-06-20", "dose", "old", 1, 1, false, "Europe/Zurich"});
-    store->insert_alert(store::AlertRow{0, kT0 - 86400, "sticky", "gardener", "nose", "2024-06-20", "dose", "kept", 1, 1, false, "Europe/Zurich"});
+    store->insert_alert(store::AlertRow{0, kT0 - 86400, "r1", "gardener", "nose", "2024-06-20", "dose", "old", 1, 1, false, "Europe/Zurich", std::nullopt, false});
+    store->insert_alert(store::AlertRow{0, kT0 - 86400, "sticky", "gardener", "nose", "2024-06-20", "dose", "kept", 1, 1, false, "Europe/Zurich", std::nullopt, false});
     // Today: two zones of one rule make one group of two.
-    store->insert_alert(store::AlertRow{0, kT0 + 60, "r1", "gardener", "nose", "2024-06-21", "dose", "nose", 1, 1, false, "Europe/Zurich"});
+    store->insert_alert(store::AlertRow{0, kT0 + 60, "r1", "gardener", "nose", "2024-06-21", "dose", "nose", 1, 1, false, "Europe/Zurich", std::nullopt, false});
     // A UVI alert of the station's day, and one of a profile that is not configured any more.
-    store->insert_alert(store::AlertRow{0, kT0 + 120, "uvi-high", "", "", "2024-06-21", "uvi", "uvi", 7, 6, false, "Europe/Zurich"});
-    store->insert_alert(store::AlertRow{0, kT0 + 120, "r1", "gone", "nose", "2024-06-21", "dose", "gone", 1, 1, false, "UTC"});
+    store->insert_alert(store::AlertRow{0, kT0 + 120, "uvi-high", "", "", "2024-06-21", "uvi", "uvi", 7, 6, false, "Europe/Zurich", std::nullopt, false});
+    store->insert_alert(store::AlertRow{0, kT0 + 120, "r1", "gone", "nose", "2024-06-21", "dose", "gone", 1, 1, false, "UTC", std::nullopt, false});
   }
   auto snap = std::make_shared<daemon::Snapshot>(*snapshots_.load());
   snap->sticky_alert_rules = {"sticky"};

@@ -27,7 +27,7 @@ store::MinuteCommit fresh() {
   c.minute.elevation_deg = 60;
   c.minute.sample_count = 1;
   c.raw.push_back(store::RawSampleRow{kMinute * 1000 + 30000, "sim", "global", "global", "wm2", "ok", "", 0.2, 20.0});
-  c.doses.push_back(store::DoseRow{"walker", "nose", "2024-06-21", 10, 5, 1, 16, 20, "Europe/Zurich", std::nullopt, std::nullopt});
+  c.doses.push_back(store::DoseRow{"walker", "nose", "2024-06-21", 10, 5, 1, 16, 20, "Europe/Zurich", std::nullopt, std::nullopt, std::nullopt, std::nullopt});
   return c;
 }
 
