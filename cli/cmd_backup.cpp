@@ -8,6 +8,7 @@
 #include "station/daemon_config.hpp"
 
 #include "cli/commands.hpp"
+#include "common/number_option.hpp"
 #include "store/backup_rotation.hpp"
 #include "store/store.hpp"
 
@@ -31,7 +32,7 @@ void register_backup(CLI::App& app, Runner& run) {
                   "with --dir: keep the newest N copies of NAME.YYYYMMDDTHHMMSSZ.db, delete older ones after the "
                   "new copy is complete; other files are never touched (default: keep all)")
       ->needs(dir)
-      ->check(CLI::PositiveNumber);
+      ->check(finite_in(1, 1e6));
   sub->callback([&run, opt, to, dir] {
     run = [opt, to, dir] {
       if (to->count() == 0 && dir->count() == 0) {
