@@ -16,6 +16,7 @@
 #include "engine/exposure/profile_exposure.hpp"
 #include "engine/solar/spa.hpp"
 #include "tests/engine/exposure/analytic_body.hpp"
+#include "tests/engine/exposure/coarse_body.hpp"
 
 namespace uvdose::cli::testing {
 
@@ -41,17 +42,8 @@ inline std::filesystem::path fresh_test_dir(const std::string& prefix) {
   return dir;
 }
 
-// The built-in MakeHuman body at its coarse level with 32 directions on 2 threads: the real
-// geometry at a test's cost.
-inline exposure::BodyProvider coarse_body_provider() {
-  exposure::MannequinBodySettings body;
-  body.resolution = "coarse";
-  body.visibility.directions = 32;
-  body.visibility.threads = 2;
-  auto provider = exposure::mannequin_body_provider(body);
-  EXPECT_TRUE(provider) << provider.message();
-  return provider ? *provider : exposure::BodyProvider{};
-}
+// The built-in MakeHuman body at its coarse level (tests/engine/exposure/coarse_body.hpp).
+using uvdose::testing::coarse_body_provider;
 
 // station.toml (Payerne, uvdosed's [station]) in `dir`.
 inline void write_payerne_station(const std::filesystem::path& dir) {

@@ -108,6 +108,24 @@ class MinuteLoopTest : public ::testing::Test {
     s.step();
     return s.int64(0);
   }
+  // The stored day the replay tests read back: two measured minutes (`early` after them), a
+  // restart and three dead minutes, a reload of the configuration with `reload_extra`, three more
+  // measured minutes (the gap of four interpolated; `late` after them).
+  void restart_and_reload_day(const std::string& reload_extra, std::shared_ptr<const Snapshot>& early,
+                              std::shared_ptr<const Snapshot>& late) {
+    start("", 5);
+    minute();
+    minute();
+    early = snapshots_.load();
+    start("no_response:1.0", 5);
+    for (int i = 0; i < 3; ++i) minute();
+    auto next = config::parse_daemon_config(toml::parse(config_text("", 5, reload_extra)), (dir_ / "uvdosed.toml").string());
+    ASSERT_TRUE(next) << next.message();
+    loop_->request_reload(*next);
+    for (int i = 0; i < 3; ++i) minute();
+    late = snapshots_.load();
+    ASSERT_EQ(count("SELECT count(*) FROM minute WHERE status = 'interpolated'"), 4);
+  }
 
   fs::path dir_;
   config::DaemonConfig config_;
@@ -303,20 +321,9 @@ TEST_F(MinuteLoopTest, AReloadReplacesTheTableWarmerAndTheKeyTurnsItOff) {
 // What the viewer's time slider shows: the stored day replayed (DayReplay) gives the loop's own
 // per-vertex doses to the bit, through a restart, a reload and a gap interpolated after the fact.
 TEST_F(MinuteLoopTest, AReplayOfTheStoredDayGivesTheLoopsDosesToTheBit) {
-  start("", 5);
-  minute();
-  minute();
-  const auto early = snapshots_.load();
-  start("no_response:1.0", 5);  // a restart, then three dead minutes
-  for (int i = 0; i < 3; ++i) minute();
-  auto next = config::parse_daemon_config(toml::parse(config_text("", 5)), (dir_ / "uvdosed.toml").string());
-  ASSERT_TRUE(next) << next.message();
-  loop_->request_reload(*next);
-  minute();
-  minute();  // the gap of four is interpolated
-  minute();
-  const auto late = snapshots_.load();
-  ASSERT_EQ(count("SELECT count(*) FROM minute WHERE status = 'interpolated'"), 4);
+  std::shared_ptr<const Snapshot> early, late;
+  restart_and_reload_day("", early, late);
+  if (HasFatalFailure()) return;
 
   const auto& live = late->profiles.at(0);
   ASSERT_TRUE(live.definition);
@@ -352,21 +359,9 @@ TEST_F(MinuteLoopTest, AReplayOfTheStoredDayGivesTheLoopsDosesToTheBit) {
 // restart (the loop rebuilds the budget from the stored minutes), a reload that changes the
 // budget's inputs (rebuilt again, with the new ones) and a gap interpolated after the fact.
 TEST_F(MinuteLoopTest, AReplayOfTheStoredDayGivesTheLoopsU95ToTheBit) {
-  start("", 5);
-  minute();
-  minute();
-  const auto early = snapshots_.load();
-  start("no_response:1.0", 5);  // a restart, then three dead minutes
-  for (int i = 0; i < 3; ++i) minute();
-  auto next = config::parse_daemon_config(toml::parse(config_text("", 5, "[sky]\nalbedo_uncertainty = 0.05\n")),
-                                          (dir_ / "uvdosed.toml").string());
-  ASSERT_TRUE(next) << next.message();
-  loop_->request_reload(*next);
-  minute();
-  minute();  // the gap of four is interpolated
-  minute();
-  const auto late = snapshots_.load();
-  ASSERT_EQ(count("SELECT count(*) FROM minute WHERE status = 'interpolated'"), 4);
+  std::shared_ptr<const Snapshot> early, late;
+  restart_and_reload_day("[sky]\nalbedo_uncertainty = 0.05\n", early, late);
+  if (HasFatalFailure()) return;
   ASSERT_FALSE(early->budget_inputs == late->budget_inputs);  // the reload changed them
 
   const auto check = [&](const Snapshot& s, std::int64_t expected_minutes) {

@@ -17,6 +17,7 @@
 
 #include "engine/exposure/mannequin_provider.hpp"
 #include "tests/engine/exposure/analytic_body.hpp"
+#include "tests/engine/exposure/coarse_body.hpp"
 
 namespace uvdose::pipeline {
 namespace {
@@ -192,15 +193,11 @@ TEST(TableWarmer, DestroyedMidFillReturnsWithinOneBearing) {
 }
 
 TEST(TableWarmer, DosesAreTheSameBitsWithAndWithoutIt) {
-  exposure::MannequinBodySettings settings;
-  settings.resolution = "coarse";
-  settings.visibility.directions = 32;
-  settings.visibility.threads = 2;
-  auto provider = exposure::mannequin_body_provider(settings);
-  ASSERT_TRUE(provider) << provider.message();
+  const exposure::BodyProvider provider = testing::coarse_body_provider();
+  ASSERT_TRUE(provider);
   const MinutePipeline pipeline(kPayerne, {});
-  auto cold = ProfileExposure::create(one_period(kRandom4), *provider, {.direct_table_step_deg = 0.5});
-  auto warmed = ProfileExposure::create(one_period(kRandom4), *provider, {.direct_table_step_deg = 0.5});
+  auto cold = ProfileExposure::create(one_period(kRandom4), provider, {.direct_table_step_deg = 0.5});
+  auto warmed = ProfileExposure::create(one_period(kRandom4), provider, {.direct_table_step_deg = 0.5});
   ASSERT_TRUE(cold) << cold.message();
   ASSERT_TRUE(warmed) << warmed.message();
   // An hour of a July morning, every 2 minutes (about 20 nodes of 4 bearings).
