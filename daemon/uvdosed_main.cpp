@@ -58,6 +58,25 @@ int run(const Options& opt) {
   if (!opt.database.empty()) config->storage.database = opt.database;
   if (opt.port >= 0) config->http.port = opt.port;
   spdlog::set_level(spdlog::level::from_str(opt.log_level.empty() ? config->log.level : opt.log_level));
+  // From here on, log lines on stderr are in station time (alerts and the page speak it; set before
+  // the first line so the lock's, the store's and the clock's lines read the same), and once the
+  // simulated clock is rebased (below) with the virtual time beside the wall's; the journal
+  // keeps journald's own stamps. The formatter reads `clock`: the plain stamp comes back before
+  // `clock` goes.
+  std::unique_ptr<drivers::Clock> clock;  // declared before the formatter's guard, so it outlives it
+  const TimeZone* log_zone = nullptr;
+  if (opt.log != "journal")
+    if (auto zone = TimeZone::locate(config->station.timezone)) log_zone = *zone;
+  struct PlainLogTimeAtExit {
+    bool set = false;
+    ~PlainLogTimeAtExit() {
+      if (set) spdlog::default_logger()->set_pattern("%+");
+    }
+  } plain_log_time;
+  if (log_zone) {
+    spdlog::default_logger()->set_formatter(process::station_time_formatter(*log_zone, nullptr));
+    plain_log_time.set = true;
+  }
   std::filesystem::create_directories(std::filesystem::path(config->storage.database).parent_path().empty()
                                           ? std::filesystem::path(".")
                                           : std::filesystem::path(config->storage.database).parent_path());
@@ -74,7 +93,6 @@ int run(const Options& opt) {
     return 2;
   }
 
-  std::unique_ptr<drivers::Clock> clock;
   if (opt.clock == "simulated") {
     UtcMillis start = std::chrono::floor<std::chrono::minutes>(std::chrono::system_clock::now());
     if (!opt.start.empty()) {
@@ -99,23 +117,6 @@ int run(const Options& opt) {
     spdlog::info("virtual clock from {} at {}x real time", format_iso8601(start), opt.speed);
   } else {
     clock = std::make_unique<drivers::SystemClock>();
-  }
-  // From here on, log lines on stderr are in station time (alerts and the page speak it), and once
-  // the simulated clock is rebased (below) with the virtual time beside the wall's; the journal
-  // keeps journald's own stamps. The formatter reads `clock`: the plain stamp comes back before
-  // `clock` goes.
-  const TimeZone* log_zone = nullptr;
-  if (opt.log != "journal")
-    if (auto zone = TimeZone::locate(config->station.timezone)) log_zone = *zone;
-  struct PlainLogTimeAtExit {
-    bool set = false;
-    ~PlainLogTimeAtExit() {
-      if (set) spdlog::default_logger()->set_pattern("%+");
-    }
-  } plain_log_time;
-  if (log_zone) {
-    spdlog::default_logger()->set_formatter(process::station_time_formatter(*log_zone, nullptr));
-    plain_log_time.set = true;
   }
   std::optional<UtcMillis> until;
   if (!opt.until.empty()) {

@@ -6,11 +6,12 @@ asks at once: /profiles lists the configured profiles with their definitions, /p
 answers 200, status says the clock is virtual and the station's day is Zurich's (the 22nd, while
 UTC's is the 21st), /station-days counts Zurich's days; the routes that need a minute's data
 answer 503 with Retry-After and a problem+json body saying why (never 404, never []). Then the
-first minute arrives and they answer 200.
+first minute arrives and they answer 200. Every log line, the first included, is in station time.
 usage: daemon_first_minute_test.py UVDOSED"""
 import http.client
 import json
 import os
+import re
 import sys
 import tempfile
 import time
@@ -93,6 +94,13 @@ def main():
             p.terminate()
             rc = p.wait(timeout=120)
         assert rc == 0, "uvdosed exit %d:\n%s" % (rc, open(log_path).read()[-3000:])
+        # Every log line, the first ("virtual clock from ...") included, carries station time with
+        # its offset; lines written before the station's zone was set once came out in bare UTC.
+        stamp = re.compile(r"^\[\d{4}-\d\d-\d\d \d\d:\d\d:\d\d\.\d{3} [+-]\d\d:\d\d( \| virtual [^]]+)?\] ")
+        lines = open(log_path).read().splitlines()
+        assert any("virtual clock from" in line for line in lines), lines[:5]
+        for line in lines:
+            assert stamp.match(line), "a log line without the station's time and offset: %r" % line
     print("first minute test: OK")
 
 
