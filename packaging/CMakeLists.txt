@@ -65,6 +65,8 @@ install(FILES ${PROJECT_SOURCE_DIR}/systemd/uvdose.tmpfiles DESTINATION lib/tmpf
 file(GLOB doc_sources CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/docs/*.md)
 install(FILES ${PROJECT_SOURCE_DIR}/README.md ${doc_sources} DESTINATION ${uvdose_doc})
 install(DIRECTORY ${PROJECT_SOURCE_DIR}/docs/images DESTINATION ${uvdose_doc})
+# The synthetic archive samples the documents' commands read (docs/samples/README.md).
+install(DIRECTORY ${PROJECT_SOURCE_DIR}/docs/samples DESTINATION ${uvdose_doc})
 install(FILES debian/copyright DESTINATION ${uvdose_doc})
 
 # Manual pages and bash completion, printed by the programs from their own option definitions
