@@ -271,6 +271,10 @@ uvdose_process_test(web.http_load TIMEOUT 900 SERIAL COST 66
   COMMAND ${py} ${t}/daemon/http_load_test.py ${uvdosed_bin} --json ${CMAKE_BINARY_DIR}/artefacts/http_load.json)
 uvdose_process_test(cli.readme_commands TIMEOUT 900 COST 40
   COMMAND ${py} ${t}/daemon/readme_commands_test.py ${uvdose_bin} ${uvdosed_bin})
+# Issue 27, item 3: every command line of docs/*.md, on the synthetic samples of docs/samples/;
+# its own test (103 s wall, 125 s CPU in the dev build) so it runs beside the README's.
+uvdose_process_test(cli.docs_commands TIMEOUT 900 COST 105
+  COMMAND ${py} ${t}/daemon/docs_commands_test.py ${uvdose_bin} ${uvdosed_bin})
 uvdose_process_test(campaign.slurm_array TIMEOUT 600 QUIET COST 16 COMMAND ${py} ${t}/campaign/slurm_campaign_test.py ${uvdose_bin} ${src})
 set_tests_properties(campaign.slurm_array PROPERTIES SKIP_RETURN_CODE 77)
 # Issue 25: two `campaign run` at once (the second refused by the output's lock), a killed run's

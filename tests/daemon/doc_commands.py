@@ -6,6 +6,7 @@ top of a clone), its lines in order, so a line may read what an earlier line of 
 
 A plan maps the line (continuations joined, comments dropped, spaces collapsed) to (kind, arg):
   ("run", setup)              exit 0; setup() first (the files the line reads), or None
+  ("run-expect", text)        exit 0 and print text
   ("run-as", (subst, setup))  a line with placeholders (F, OUT, R...): run with subst's values
   ("skip", reason)            not run, with the reason printed
   ("run-on", paths)           paths of an installed station (a .toml, "+database" after it for
@@ -73,11 +74,15 @@ def write(name, text):
         f.write(text)
 
 
-def run_ok(command, timeout_s=600):
+def run_ok(command, timeout_s=600, expect=None):
+    """Runs a line; it must exit 0 (and print `expect`, if given). Returns its seconds."""
     t0 = time.monotonic()
     r = subprocess.run(command, shell=True, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, timeout=timeout_s)
+    text = r.stdout.decode(errors="replace")
     if r.returncode != 0:
-        raise AssertionError("%s: exit %d\n%s" % (command, r.returncode, r.stdout.decode(errors="replace")[-2000:]))
+        raise AssertionError("%s: exit %d\n%s" % (command, r.returncode, text[-2000:]))
+    if expect and expect not in text:
+        raise AssertionError("%s: %r not in its output:\n%s" % (command, expect, text[-2000:]))
     return time.monotonic() - t0
 
 
@@ -200,7 +205,7 @@ class Runner:
                 if kind == "skip":
                     print("not run: %s (%s)" % (line, arg))
                     continue
-                if line in done and kind in ("run", "run-as"):
+                if line in done and kind in ("run", "run-as", "run-expect"):
                     print("ok (as above)  %s" % line)
                     continue
                 done.add(line)
@@ -209,6 +214,9 @@ class Runner:
                     if arg:
                         arg()
                     seconds = run_ok(command)
+                elif kind == "run-expect":
+                    seconds = run_ok(command, expect=arg)
+                    shown += "  [prints %r]" % arg
                 elif kind == "run-as":
                     subst, setup = arg
                     if setup:
@@ -244,6 +252,8 @@ class Runner:
         check = listening(ready) if isinstance(ready, int) else (lambda: os.path.exists(ready))
         with open(FIXED_NAMES_LOCK, "w") as lock:
             fcntl.flock(lock, fcntl.LOCK_EX)  # port 1502 and /tmp/uvdose-* are the documents' own names
+            if isinstance(ready, str) and os.path.islink(ready) and not os.path.exists(ready):
+                os.remove(ready)  # a killed simulator's link, pointing nowhere: it would read as ready
             log = open("instrument.log", "w")
             proc = subprocess.Popen(server_command, shell=True, stdout=log, stderr=subprocess.STDOUT,
                                     start_new_session=True)
