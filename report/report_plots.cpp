@@ -16,6 +16,7 @@ namespace {
 using render::Rgb8;
 const Rgb8 kWhite{255, 255, 255}, kBlack{0, 0, 0}, kGrid{225, 225, 225}, kNoData{200, 200, 200};
 const Rgb8 kDoseBar{31, 119, 180}, kPartialBar{158, 198, 230}, kUviMark{214, 39, 40};
+const Rgb8 kNow{44, 160, 44};  // the present minute of a day in progress
 constexpr int kLabelScale = 2, kTitleScale = 3;
 
 constexpr int plot_w = kPlotWidthPx - kPlotLeftPx - kPlotRightPx;
@@ -169,7 +170,8 @@ Result<std::string> year_png(const YearReport& y, const ReportContext& c) {
   return render::encode_png(img);
 }
 
-Result<std::string> day_png(const std::vector<CurvePoint>& curve, date::year_month_day day, const ReportContext& c) {
+Result<std::string> day_png(const std::vector<CurvePoint>& curve, date::year_month_day day, const ReportContext& c,
+                            std::optional<int> minutes_so_far) {
   render::Image img(kPlotWidthPx, kPlotHeightPx, kWhite);
   double top_uvi = 0;
   for (const CurvePoint& p : curve)
@@ -177,14 +179,16 @@ Result<std::string> day_png(const std::vector<CurvePoint>& curve, date::year_mon
   const ValueAxis axis = round_axis(top_uvi, 6, 10);
   const int n = std::max<int>(1, static_cast<int>(curve.size()));
   auto x_px = [&](double minute) { return kPlotLeftPx + 2 + static_cast<int>(std::lround(minute * (plot_w - 2) / n)); };
-  // Missing minutes as grey bands (runs drawn as one rectangle).
-  for (int i = 0; i < static_cast<int>(curve.size());) {
+  // Missing minutes as grey bands (runs drawn as one rectangle); in a day in progress only those
+  // that have been: the rest of the day is left blank, not yet measured rather than lost.
+  const int existing = std::clamp(minutes_so_far.value_or(static_cast<int>(curve.size())), 0, static_cast<int>(curve.size()));
+  for (int i = 0; i < existing;) {
     if (curve[i].uvi) {
       ++i;
       continue;
     }
     int j = i;
-    while (j < static_cast<int>(curve.size()) && !curve[j].uvi) ++j;
+    while (j < existing && !curve[j].uvi) ++j;
     img.fill_rect(x_px(i), kPlotTopPx, std::max(1, x_px(j) - x_px(i)), plot_h, kNoData);
     i = j;
   }
@@ -207,10 +211,12 @@ Result<std::string> day_png(const std::vector<CurvePoint>& curve, date::year_mon
     else img.fill_rect(x - 1, y - 1, 3, 3, kUviMark);
     last = std::pair{x, y};
   }
+  if (minutes_so_far) img.fill_rect(x_px(existing), kPlotTopPx, 2, plot_h, kNow);
   int lx = kPlotLeftPx;
   const int ly = kPlotHeightPx - 2 * render::text_height_px(kLabelScale) - 40;
   lx = legend(img, lx, ly, kUviMark, "UV index, per minute");
-  legend(img, lx, ly, kNoData, "missing minutes");
+  lx = legend(img, lx, ly, kNoData, "missing minutes");
+  if (minutes_so_far) legend(img, lx, ly, kNow, "now (later minutes: not yet)");
   return render::encode_png(img);
 }
 

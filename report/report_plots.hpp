@@ -4,6 +4,7 @@
 // data are drawn as such (a grey band), never as a zero.
 #pragma once
 
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -24,6 +25,10 @@ using render::ValueAxis;
 
 Result<std::string> month_png(const MonthReport& month, const ReportContext& context);
 Result<std::string> year_png(const YearReport& year, const ReportContext& context);
-Result<std::string> day_png(const std::vector<CurvePoint>& curve, date::year_month_day day, const ReportContext& context);
+// `minutes_so_far`: a day in progress (the live snapshot) has only its first minutes; the later
+// ones are not yet, so they are not drawn as missing, and a "now" line marks where the day is.
+// Without it (a past day, `uvdose report`) every minute without a value is missing.
+Result<std::string> day_png(const std::vector<CurvePoint>& curve, date::year_month_day day, const ReportContext& context,
+                            std::optional<int> minutes_so_far = std::nullopt);
 
 }  // namespace uvdose::report

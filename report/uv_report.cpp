@@ -13,18 +13,20 @@
 #include "store/minute_row.hpp"
 
 namespace uvdose::report {
-namespace {
 
-// A local day of the station as its UTC span [start, end): 23, 24 or 25 hours.
-struct DaySpan {
-  std::int64_t start_utc_s = 0, end_utc_s = 0;
-};
 DaySpan day_span(const TimeZone& zone, date::year_month_day day) {
   const date::local_days first{day};
   const auto start = zone.to_sys(date::local_seconds(first.time_since_epoch()), Choose::earliest);
   const auto end = zone.to_sys(date::local_seconds((first + date::days{1}).time_since_epoch()), Choose::earliest);
   return {start.time_since_epoch().count(), end.time_since_epoch().count()};
 }
+
+int minutes_begun(const DaySpan& span, std::int64_t minute_utc_s) {
+  const std::int64_t in_day = (span.end_utc_s - span.start_utc_s) / 60;
+  return static_cast<int>(std::clamp<std::int64_t>((minute_utc_s - span.start_utc_s) / 60 + 1, 0, in_day));
+}
+
+namespace {
 
 // The value a stored minute gives the report: its UV index (the instrument's, else 40 x E_g for
 // archive minutes that carry none) and its global irradiance. Empty: nothing usable.

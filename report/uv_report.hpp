@@ -85,6 +85,15 @@ struct CurvePoint {
   std::optional<double> uvi;
 };
 
+// A local day of the station as its UTC span [start, end): 23, 24 or 25 hours.
+struct DaySpan {
+  std::int64_t start_utc_s = 0, end_utc_s = 0;
+};
+DaySpan day_span(const TimeZone& zone, date::year_month_day day);
+// How many minutes of the day exist once the minute starting at `minute_utc_s` is: that minute and
+// those before it (0 before the day, every minute after it).
+int minutes_begun(const DaySpan& span, std::int64_t minute_utc_s);
+
 // What every report says about where it came from.
 struct ReportContext {
   std::string station;   // the station's name (may be empty)

@@ -43,7 +43,9 @@ Result<std::string> render_snapshot_png(const daemon::Snapshot& s, const std::ve
   parts.push_back(std::move(head));
 
   report::ReportContext context{s.station_name, "", &zone, ""};
-  auto day_png = report::day_png(curve, day, context);
+  // Today's minutes after this one are not yet: not drawn as missing.
+  const int minutes_so_far = report::minutes_begun(report::day_span(zone, day), s.minute->minute_utc_s);
+  auto day_png = report::day_png(curve, day, context, minutes_so_far);
   if (!day_png) return day_png.error();
   auto day_image = render::decode_png(*day_png);
   if (!day_image) return day_image.error();

@@ -27,6 +27,7 @@ namespace {
 
 namespace fs = std::filesystem;
 using date::June;
+using date::March;
 
 // 2026-06-10 00:00 local in Europe/Zurich (CEST, UTC+2) is 2026-06-09T22:00Z.
 constexpr std::int64_t kJune10LocalMidnightUtcS = 1781042400;
@@ -309,6 +310,51 @@ TEST_F(UvReportTest, PlotsHaveAxesLabelsAndShowMissingDaysAsSuch) {
   // The gap at 10:00-12:09 is grey at the top of the plot.
   const int gap_x = kPlotLeftPx + 2 + static_cast<int>(660.0 * (kPlotWidthPx - kPlotLeftPx - kPlotRightPx - 2) / 1440);
   EXPECT_EQ(day->at(gap_x, kPlotTopPx + 5), (render::Rgb8{200, 200, 200}));
+}
+
+// Issue 27: the live snapshot's day is in progress. Its minutes after the present one are not
+// yet: blank, with a "now" line, where a past day (uvdose report) shows them as missing.
+TEST_F(UvReportTest, ADayInProgressLeavesItsLaterMinutesBlankNotMissing) {
+  std::vector<CurvePoint> curve(1440);
+  for (int i = 0; i < 1440; ++i) {
+    curve[i].minute_of_day = i;
+    if (i < 600 && i != 300) curve[i].uvi = 2.0;  // minute 300 lost, 600 onwards not (yet) stored
+  }
+  const int plot_w = kPlotWidthPx - kPlotLeftPx - kPlotRightPx;
+  auto x_of = [&](int minute) { return kPlotLeftPx + 2 + static_cast<int>(std::lround(minute * (plot_w - 2) / 1440.0)); };
+  const render::Rgb8 grey{200, 200, 200}, white{255, 255, 255}, now{44, 160, 44};
+  const int y = kPlotTopPx + 5;  // above the curve (UVI 2 of an axis to at least 6)
+
+  auto past = render::decode_png(*day_png(curve, date::year{2026} / June / 11, context_));
+  ASSERT_TRUE(past);
+  EXPECT_EQ(past->at(x_of(300), y), grey);
+  EXPECT_EQ(past->at(x_of(900), y), grey) << "a past day: minutes without a value are missing";
+
+  auto today = day_png(curve, date::year{2026} / June / 11, context_, 600);
+  ASSERT_TRUE(today) << today.message();
+  auto live = render::decode_png(*today);
+  ASSERT_TRUE(live);
+  EXPECT_EQ(live->at(x_of(300), y), grey) << "a minute that was, without a value, is still missing";
+  EXPECT_EQ(live->at(x_of(900), y), white) << "a minute not yet come is not drawn as missing";
+  EXPECT_EQ(live->at(x_of(1400), y), white);
+  EXPECT_EQ(live->at(x_of(600), y), now) << "the present minute's line";
+  int now_pixels = 0;
+  for (int py = kPlotHeightPx - kPlotBottomPx; py < kPlotHeightPx; ++py)
+    for (int px = 0; px < kPlotWidthPx; ++px) now_pixels += live->at(px, py) == now;
+  EXPECT_GT(now_pixels, 20) << "the legend names the now line";
+}
+
+TEST(DaySpan, MinutesBegunCountTheMinutesOfTheDayUpToThePresentOne) {
+  auto zone = TimeZone::locate("Europe/Zurich");
+  ASSERT_TRUE(zone);
+  const DaySpan span = day_span(**zone, date::year{2024} / June / 21);
+  EXPECT_EQ(span.end_utc_s - span.start_utc_s, 86400);
+  EXPECT_EQ(minutes_begun(span, span.start_utc_s), 1);
+  EXPECT_EQ(minutes_begun(span, span.start_utc_s + 724 * 60), 725);  // 12:04 local
+  EXPECT_EQ(minutes_begun(span, span.start_utc_s - 60), 0);
+  EXPECT_EQ(minutes_begun(span, span.end_utc_s + 3600), 1440);
+  const DaySpan spring = day_span(**zone, date::year{2024} / March / 31);  // 23 hours
+  EXPECT_EQ(minutes_begun(spring, spring.end_utc_s - 60), 23 * 60);
 }
 
 TEST(RoundAxis, TicksAtRoundValues) {

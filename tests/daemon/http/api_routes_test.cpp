@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <chrono>
+#include <cmath>
 #include <cstdlib>
 #include <thread>
 #include <vector>
@@ -84,6 +85,13 @@ TEST_F(ApiRoutes, SnapshotPngIsOnePictureOfTheMinuteCachedForAMinute) {
   if (const char* keep = std::getenv("UVDOSE_ARTEFACT_DIR")) (void)render::write_bytes(std::string(keep) + "/snapshot.png", r->body);
   // The heading, the day's curve (report::kPlotHeightPx) and the gardener's zones (one bar).
   EXPECT_GT(image->height_px, 110 + report::kPlotHeightPx + 100);
+  // The minute is 12:04 in Zurich: the afternoon is not yet, so blank, not grey as missing minutes.
+  const int plot_w = report::kPlotWidthPx - report::kPlotLeftPx - report::kPlotRightPx;
+  const int afternoon_x = report::kPlotLeftPx + 2 + static_cast<int>(std::lround(17 * 60.0 * (plot_w - 2) / 1440));
+  const int morning_x = report::kPlotLeftPx + 2 + static_cast<int>(std::lround(5 * 60.0 * (plot_w - 2) / 1440));
+  const int top_y = 110 + report::kPlotTopPx + 5;
+  EXPECT_EQ(image->at(afternoon_x, top_y), (render::Rgb8{255, 255, 255})) << "17:00 today is not yet";
+  EXPECT_EQ(image->at(morning_x, top_y), (render::Rgb8{200, 200, 200})) << "05:00 was, with no stored minute";
   auto again = client_->Get("/snapshot.png");
   ASSERT_TRUE(again && again->status == 200);
   EXPECT_EQ(again->body, r->body) << "the same minute: the cached picture";
