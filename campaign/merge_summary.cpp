@@ -7,6 +7,7 @@
 #include <tuple>
 
 #include "engine/dose/accumulator.hpp"
+#include "engine/dose/dose_text.hpp"
 #include "engine/render/chart.hpp"
 
 namespace uvdose::campaign {
@@ -60,7 +61,7 @@ Result<std::string> zone_doses_png(const std::vector<ZoneSummaryRow>& series_row
                                    : std::string());
   chart.axis_name = "mean yearly dose, SED per year (erythemally weighted)";
   for (const ZoneSummaryRow& r : series_rows)
-    chart.bars.push_back({zone_words(r.zone), dose::jm2_to_sed(r.mean_yearly_jm2), fmt::format("{:.1f} MED", r.mean_yearly_pct_med / 100)});
+    chart.bars.push_back({zone_words(r.zone), dose::jm2_to_sed(r.mean_yearly_jm2), dose::rounded_not_zero(r.mean_yearly_pct_med / 100, 1) + " MED"});
   return render::horizontal_bars_png(chart);
 }
 

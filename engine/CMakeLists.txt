@@ -22,6 +22,7 @@ target_sources(uvdose_engine PRIVATE
   profile/profile.cpp
   profile/garments.cpp
   dose/accumulator.cpp
+  dose/dose_text.cpp
   dose/uncertainty.cpp
   exposure/profile_exposure.cpp
   exposure/direct_table.cpp

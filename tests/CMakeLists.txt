@@ -112,6 +112,7 @@ uvdose_gtest(engine_tests LIBS uvdose_engine assimp::assimp SOURCES
   engine/exposure/anisotropic_sky_test.cpp
   engine/profile/profile_test.cpp
   engine/dose/accumulator_test.cpp
+  engine/dose/dose_text_test.cpp
   engine/dose/ambient_dose_test.cpp
   engine/dose/uncertainty_test.cpp
   engine/exposure/profile_exposure_test.cpp

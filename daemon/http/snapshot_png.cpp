@@ -11,6 +11,7 @@
 #include "common/time.hpp"
 #include "daemon/http/api_json.hpp"
 #include "daemon/http/api_routes.hpp"
+#include "engine/dose/dose_text.hpp"
 #include "engine/render/bitmap_font.hpp"
 #include "engine/render/chart.hpp"
 #include "engine/render/image.hpp"
@@ -66,7 +67,7 @@ Result<std::string> render_snapshot_png(const daemon::Snapshot& s, const std::ve
     for (const auto* z : zones) {
       std::string words = z->zone;
       std::replace(words.begin(), words.end(), '_', ' ');
-      chart.bars.push_back({words, z->total_jm2 / 100.0, fmt::format("{:.0f} % MED", z->percent_med)});
+      chart.bars.push_back({words, z->total_jm2 / 100.0, dose::percent_med_text(z->percent_med)});
     }
     auto png = render::horizontal_bars_png(chart);
     if (!png) return png.error();

@@ -12,6 +12,12 @@ if (urlToken) {
 }
 const $ = (id) => document.getElementById(id);
 const fmt = (v, digits = 3) => (v === null || v === undefined) ? '–' : Number(v).toFixed(digits);
+// A dose rounded for reading that is not zero never reads 0 (a trace is "<1"), as the server's
+// dose::rounded_not_zero (engine/dose/dose_text.cpp).
+function roundedNotZero(value, decimals) {
+  const step = 10 ** -decimals;
+  return value > 0 && value < step / 2 ? '<' + step.toFixed(decimals) : Number(value).toFixed(decimals);
+}
 const curve = [];  // the station's today: {t, g, d, b} in W/m2
 let curveDay = null;  // the station's local day (YYYY-MM-DD) of the curve
 let stationZone;   // IANA zone of the station: times and "today" are the station's
@@ -371,8 +377,8 @@ function showProfiles(profiles, minute, shared) {
       const percent = 100 * z.total_jm2 / threshold;
       bar.setAttribute('aria-valuemax', barScale.toFixed(0));
       bar.setAttribute('aria-valuenow', z.total_jm2.toFixed(1));
-      bar.setAttribute('aria-label', `${zoneName(z.zone)}: ${dose(z.total_jm2)}, ${percent.toFixed(0)} % of its ` +
-                       `threshold of ${threshold.toFixed(0)} J/m², ${z.percent_med.toFixed(0)} % of a MED, ` +
+      bar.setAttribute('aria-label', `${zoneName(z.zone)}: ${dose(z.total_jm2)}, ${roundedNotZero(percent, 0)} % of its ` +
+                       `threshold of ${threshold.toFixed(0)} J/m², ${roundedNotZero(z.percent_med, 0)} % of a MED, ` +
                        `exposure ratio ${exposureRatio(z.exposure_ratio)}, ± ${dose(z.U95_jm2 || 0)} (U95)`);
       const fill = li.querySelector('.fill');
       fill.style.width = (100 * z.total_jm2 / barScale) + '%';
@@ -871,7 +877,7 @@ const viewer = (() => {
       `± ${dose(u95)} (k = 2: ${dose(Math.max(0, z.total_jm2 - u95))} to ${dose(z.total_jm2 + u95)})`;
     info.dataset.u95Jm2 = u95 === null ? '' : String(u95);
     info.querySelector('.pick-sed').textContent = z.sed.toFixed(2) + ' SED';
-    info.querySelector('.pick-med').textContent = z.percent_med.toFixed(0) + ' %';
+    info.querySelector('.pick-med').textContent = roundedNotZero(z.percent_med, 0) + ' %';
     info.querySelector('.pick-ratio').textContent = ratio === null ? '– (not outdoors in the sun yet)' :
       `${exposureRatio(ratio)} of ${dose(ambient)} on a horizontal surface while outdoors`;
     info.dataset.exposureRatio = ratio === null ? '' : String(ratio);
