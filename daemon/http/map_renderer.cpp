@@ -28,6 +28,7 @@ MapRenderer make_map_renderer() {
     o.colour_map = render::ColourMap::viridis;
     o.scale_max_jm2 = scale_max_jm2;
     o.bare = true;
+    o.bare_view_labels = true;  // "front", and "right"/"left" where the body's sides are: as the CLI's maps
     // 1:2, the frame the body is fitted into (90 % of its tighter axis) at one scale in x and y:
     // the page shows it at this aspect, so the body is never stretched.
     o.width_px = 240;

@@ -287,7 +287,13 @@ Result<std::string> render_dose_png(const geometry::Mesh& mesh, std::span<const 
   for (View v : *views) images.push_back(renderer->render(v, colours, body, mpp));
   if (options.bare) {
     Image row(body.width_px * static_cast<int>(images.size()), body.height_px, background_colour(options.dark_background));
-    for (std::size_t i = 0; i < images.size(); ++i) row.blit(images[i], body.width_px * static_cast<int>(i), 0);
+    const int text_scale = figure_layout(static_cast<int>(images.size()), body.width_px, body.height_px).text_scale;
+    for (std::size_t i = 0; i < images.size(); ++i) {
+      row.blit(images[i], body.width_px * static_cast<int>(i), 0);
+      if (options.bare_view_labels)
+        draw_view_labels(row, (*views)[i], body.width_px * static_cast<int>(i), 0, body.width_px, body.height_px,
+                         foreground_colour(options.dark_background), text_scale);
+    }
     return encode_png(row);
   }
   const FigureText text{.title = options.title, .units = options.units, .map = options.colour_map,

@@ -135,6 +135,9 @@ struct DoseRenderOptions {
   // The views alone, side by side: no title, view names or colour bar (a page that draws its own
   // scale, readable at any size, around a picture of the body's true aspect).
   bool bare = false;
+  // With `bare`: each view still says what it is and where the body's sides are
+  // (draw_view_labels, as on the figures), so that left and right zones are told apart.
+  bool bare_view_labels = false;
 };
 
 // A PNG (bytes) of the doses on the mesh: one view (or front and back), title, colour bar, units.

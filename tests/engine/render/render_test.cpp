@@ -351,6 +351,24 @@ TEST_F(SphereRender, DosePngHasTheLayoutSizeColourBarTicksAndTitle) {
   EXPECT_EQ(im->at(2, l.height_px - 3), bg);
 }
 
+// Issue 27: the dashboard's bare maps (/map.png) carry the figures' view labels when asked.
+TEST_F(SphereRender, BareViewsWithLabelsAreTheBareViewsWithEachViewsLabels) {
+  const auto dose = z_values(sphere, 0.5);
+  DoseRenderOptions o{.view = "front_back", .scale_max_jm2 = 1.0, .title = {}, .width_px = 120, .height_px = 240, .threads = 2,
+                      .bare = true};
+  auto plain = decode_png(*render_dose_png(sphere, dose, o));
+  o.bare_view_labels = true;
+  auto labelled = decode_png(*render_dose_png(sphere, dose, o));
+  ASSERT_TRUE(plain && labelled);
+  ASSERT_EQ(labelled->width_px, 240);
+  Image expected = *plain;
+  const int scale = figure_layout(2, 120, 240).text_scale;
+  draw_view_labels(expected, View::front, 0, 0, 120, 240, foreground_colour(false), scale);
+  draw_view_labels(expected, View::back, 120, 0, 120, 240, foreground_colour(false), scale);
+  EXPECT_EQ(labelled->rgb, expected.rgb);
+  EXPECT_NE(labelled->rgb, plain->rgb);
+}
+
 TEST_F(SphereRender, FrontBackPngIsTwoViewsWideAndDarkBackgroundWorks) {
   const auto dose = z_values(sphere, 0.5);
   const DoseRenderOptions o{.view = "front_back", .colour_map = ColourMap::paper, .title = "pair",
