@@ -223,6 +223,8 @@ uvdose_process_test(cli.geometry TIMEOUT 300 COMMAND ${t}/cli/geometry_cli_test.
 uvdose_process_test(cli.expose_render TIMEOUT 300 COMMAND ${t}/cli/expose_render_cli_test.sh ${uvdose_bin})
 uvdose_process_test(cli.expose_profiles TIMEOUT 300 COST 16 COMMAND ${t}/cli/expose_profiles_test.sh ${uvdose_bin} ${src})
 uvdose_process_test(cli.import TIMEOUT 300 COMMAND ${t}/cli/import_cli_test.sh ${uvdose_bin})
+# The synthetic archive samples of docs/samples/ are what their generator writes (issue 27).
+uvdose_process_test(scripts.archive_samples TIMEOUT 120 COST 2 COMMAND ${t}/scripts/archive_samples_test.sh ${uvdose_bin} ${src})
 # `uvdose report` from simulated minutes in a database: text, HTML (html.parser), PNG, bad input.
 uvdose_process_test(cli.report TIMEOUT 120 COMMAND ${py} ${t}/cli/report_cli_test.py ${uvdose_bin} ${uvdosed_bin} ${src})
 uvdose_process_test(cli.poll_and_simulate TIMEOUT 120 COMMAND ${t}/drivers/poll_cli_test.sh ${uvdose_bin} ${src})
