@@ -56,6 +56,12 @@ for f in "$src"/README.md "$src"/docs/*.md; do
   [ -f "$share/doc/uvdose/$(basename "$f")" ] || fail "document $(basename "$f") not installed"
 done
 for f in copyright changelog.Debian.gz; do [ -f "$share/doc/uvdose/$f" ] || fail "no $f"; done
+# The synthetic archive samples the documents' commands read, beside the documents.
+samples=$(cd "$src/docs" && find samples -type f)
+[ -n "$samples" ] || fail "no docs/samples in the source tree"
+for f in $samples; do  # the samples' names have no spaces
+  cmp -s "$src/docs/$f" "$share/doc/uvdose/$f" || fail "sample $f not installed as shipped"
+done
 for f in prometheus/uvdose-stations.yml prometheus/uvdose-rules.yml grafana/uvdose-dashboard.json; do
   [ -f "$share/uvdose/$f" ] || fail "monitoring file $f not installed"
 done
