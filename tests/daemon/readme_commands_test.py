@@ -12,8 +12,6 @@ import sys
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from doc_commands import Runner, document_commands, run_ok, write  # noqa: E402
 
-CUBE_OBJ = "".join("v %g %g %g\n" % (x, y, z) for x in (-0.2, 0.2) for y in (-0.2, 0.2) for z in (-0.2, 0.2)) + \
-    "f 1 3 4 2\nf 5 6 8 7\nf 1 2 6 5\nf 3 7 8 4\nf 1 5 7 3\nf 2 4 8 6\n"
 runner = Runner(sys.argv[1], sys.argv[2])
 uvdose = runner.uvdose
 
@@ -25,13 +23,13 @@ def plan():
     return {
         "uvdose sun --time 2003-10-17T12:30:30-07:00 --lat 39.742476 --lon -105.1786 --elevation 1830.14 "
         "--pressure 820 --temperature 11 --delta-t 67 --slope 30 --azimuth-rotation -10": ("run", None),
-        "uvdose sun --csv < rows.csv": ("run", lambda: write("rows.csv", "2024-06-21T10:00:00Z,46.8,6.94,491\n")),
+        "uvdose sun --csv < docs/samples/sun/rows.csv": ("run", None),
         "uvdose mannequin --posture sitting --resolution coarse -o body.ply": ("run", None),
         "uvdose mannequin --zones": ("run", None),
         "uvdose viewfactors --posture sitting --zone-means": ("run", None),
         "uvdose simulate-minutes --start 2025-06-21 --days 1 --cloudiness 0 --out june21.csv": ("run", None),
         "uvdose viewfactors --posture standing --directions 256 --csv": ("run", None),
-        "uvdose viewfactors --mesh body.obj --on-ground --csv": ("run", lambda: write("body.obj", CUBE_OBJ)),
+        "uvdose viewfactors --mesh docs/samples/mesh/box.obj --on-ground --csv": ("run", None),
         "uvdose expose --profile config/profiles/gardener.toml --irradiance june21.csv --station config/uvdosed.toml "
         "--out out/": ("run", None),
         "uvdose import --format woudc docs/samples/woudc/stn065/2005/ --out toronto.csv": ("run", None),
