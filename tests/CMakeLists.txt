@@ -112,6 +112,7 @@ uvdose_gtest(engine_tests LIBS uvdose_engine assimp::assimp SOURCES
   engine/exposure/anisotropic_sky_test.cpp
   engine/profile/profile_test.cpp
   engine/dose/accumulator_test.cpp
+  engine/dose/dose_text_test.cpp
   engine/dose/ambient_dose_test.cpp
   engine/dose/uncertainty_test.cpp
   engine/exposure/profile_exposure_test.cpp
@@ -201,6 +202,7 @@ uvdose_gtest(daemon_tests LIBS uvdose_daemon SOURCES
   daemon/http/event_broker_test.cpp
   daemon/http/route_table_test.cpp
   daemon/http/api_routes_test.cpp
+  daemon/http/map_renderer_test.cpp
   daemon/http/alert_routes_test.cpp
   daemon/http/body_routes_test.cpp
   daemon/http/history_routes_test.cpp
@@ -221,6 +223,8 @@ uvdose_process_test(cli.geometry TIMEOUT 300 COMMAND ${t}/cli/geometry_cli_test.
 uvdose_process_test(cli.expose_render TIMEOUT 300 COMMAND ${t}/cli/expose_render_cli_test.sh ${uvdose_bin})
 uvdose_process_test(cli.expose_profiles TIMEOUT 300 COST 16 COMMAND ${t}/cli/expose_profiles_test.sh ${uvdose_bin} ${src})
 uvdose_process_test(cli.import TIMEOUT 300 COMMAND ${t}/cli/import_cli_test.sh ${uvdose_bin})
+# The synthetic archive samples of docs/samples/ are what their generator writes (issue 27).
+uvdose_process_test(scripts.archive_samples TIMEOUT 120 COST 2 COMMAND ${t}/scripts/archive_samples_test.sh ${uvdose_bin} ${src})
 # `uvdose report` from simulated minutes in a database: text, HTML (html.parser), PNG, bad input.
 uvdose_process_test(cli.report TIMEOUT 120 COMMAND ${py} ${t}/cli/report_cli_test.py ${uvdose_bin} ${uvdosed_bin} ${src})
 uvdose_process_test(cli.poll_and_simulate TIMEOUT 120 COMMAND ${t}/drivers/poll_cli_test.sh ${uvdose_bin} ${src})
@@ -271,6 +275,10 @@ uvdose_process_test(web.http_load TIMEOUT 900 SERIAL COST 66
   COMMAND ${py} ${t}/daemon/http_load_test.py ${uvdosed_bin} --json ${CMAKE_BINARY_DIR}/artefacts/http_load.json)
 uvdose_process_test(cli.readme_commands TIMEOUT 900 COST 40
   COMMAND ${py} ${t}/daemon/readme_commands_test.py ${uvdose_bin} ${uvdosed_bin})
+# Issue 27, item 3: every command line of docs/*.md, on the synthetic samples of docs/samples/;
+# its own test (103 s wall, 125 s CPU in the dev build) so it runs beside the README's.
+uvdose_process_test(cli.docs_commands TIMEOUT 900 COST 105
+  COMMAND ${py} ${t}/daemon/docs_commands_test.py ${uvdose_bin} ${uvdosed_bin})
 uvdose_process_test(campaign.slurm_array TIMEOUT 600 QUIET COST 16 COMMAND ${py} ${t}/campaign/slurm_campaign_test.py ${uvdose_bin} ${src})
 set_tests_properties(campaign.slurm_array PROPERTIES SKIP_RETURN_CODE 77)
 # Issue 25: two `campaign run` at once (the second refused by the output's lock), a killed run's
