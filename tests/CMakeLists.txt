@@ -203,6 +203,7 @@ uvdose_gtest(daemon_tests LIBS uvdose_daemon SOURCES
   daemon/http/route_table_test.cpp
   daemon/http/api_routes_test.cpp
   daemon/http/map_renderer_test.cpp
+  daemon/http/snapshot_png_test.cpp
   daemon/http/alert_routes_test.cpp
   daemon/http/body_routes_test.cpp
   daemon/http/history_routes_test.cpp

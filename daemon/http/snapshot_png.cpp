@@ -22,6 +22,15 @@ namespace {
 
 const render::Rgb8 kWhite{255, 255, 255}, kBlack{0, 0, 0};
 
+// A profile without any dose since its local midnight: its title and why there are no bars.
+render::Image no_dose_yet(const daemon::ProfileSnapshot& p) {
+  render::Image block(kSnapshotWidthPx, kSnapshotNoDoseHeightPx, kWhite);
+  render::draw_text(block, 20, 14, "Today's dose: " + p.name + (p.outdoors ? " (outdoors now)" : ""), kBlack, 3);
+  render::draw_text(block, 20, 14 + render::text_height_px(3) + 10,
+                    p.local_day + ": no UV dose on any zone since local midnight", kBlack, 2);
+  return block;
+}
+
 }  // namespace
 
 Result<std::string> render_snapshot_png(const daemon::Snapshot& s, const std::vector<report::CurvePoint>& curve,
@@ -54,8 +63,14 @@ Result<std::string> render_snapshot_png(const daemon::Snapshot& s, const std::ve
 
   for (const daemon::ProfileSnapshot& p : s.profiles) {
     if (p.zones.empty()) continue;
+    // Only zones with a dose: ten zones at 0 % MED, picked by the sort's whim, read as a ranking.
     std::vector<const daemon::ZoneSnapshot*> zones;
-    for (const auto& z : p.zones) zones.push_back(&z);
+    for (const auto& z : p.zones)
+      if (z.total_jm2 > 0) zones.push_back(&z);
+    if (zones.empty()) {
+      parts.push_back(no_dose_yet(p));
+      continue;
+    }
     std::sort(zones.begin(), zones.end(), [](const auto* a, const auto* b) { return a->total_jm2 > b->total_jm2; });
     if (zones.size() > kSnapshotZonesPerProfile) zones.resize(kSnapshotZonesPerProfile);
     render::HorizontalBarChart chart;

@@ -18,6 +18,7 @@ namespace uvdose::http {
 
 inline constexpr int kSnapshotWidthPx = 1200;
 inline constexpr std::size_t kSnapshotZonesPerProfile = 10;  // the most exposed zones of each profile
+inline constexpr int kSnapshotNoDoseHeightPx = 80;  // a profile with no dose yet today: a line, no bars
 
 // PNG bytes of the picture for a snapshot with a minute (`s.minute` set) and the station day's
 // curve (report::day_curve) in `zone`. The error names what could not be drawn.
