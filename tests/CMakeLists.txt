@@ -122,6 +122,7 @@ uvdose_gtest(engine_tests LIBS uvdose_engine assimp::assimp SOURCES
   engine/pipeline/table_warmer_test.cpp
   engine/visibility/visibility_test.cpp
   engine/visibility/view_factor_cache_test.cpp
+  engine/visibility/view_factor_seed_test.cpp
   engine/visibility/occluders_test.cpp
   engine/visibility/groove_oracle_test.cpp
   engine/geometry/mesh_io_test.cpp

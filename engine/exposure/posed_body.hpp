@@ -4,6 +4,7 @@
 // and the dose side (profiles, accumulation, `uvdose expose`, the daemon).
 #pragma once
 
+#include <cstdint>
 #include <memory>
 #include <optional>
 #include <span>
@@ -35,6 +36,9 @@ struct VisibilityOptions {
   int directions = 256;
   visibility::Estimator estimator = visibility::Estimator::fixed;
   double target_error = 0.0;   // adaptive: per-vertex target of the F_sky and F_gnd error; 0: derived from directions
+  // visibility::SkySampling::scramble_seed: 0 the directions as always; another value one more
+  // independent draw of them (the uncertainty Monte Carlo's re-seeded bodies).
+  std::uint64_t view_factor_seed = 0;
   int threads = 0;             // 0: all hardware threads; 1 must work
   std::string cache_dir;       // empty: no on-disk cache of view factors
   // With world-fixed occluders (parasol, wall, mesh) the body's bearing is rounded to this step:

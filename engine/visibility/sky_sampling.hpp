@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 
 namespace uvdose::visibility {
 
@@ -17,7 +18,24 @@ struct SkySampling {
   Estimator estimator = Estimator::fixed;
   int directions = 256;       // fixed: per vertex; adaptive: the most per vertex
   double target_error = 0.0;  // adaptive: per-vertex target error of F_sky; 0: adaptive_target_error(directions)
+  // 0: every vertex's Owen scramble as always (the bits, and the cache entries, of every earlier
+  // run). Another value mixes into each vertex's scramble seed: an independent randomisation of the
+  // same estimator (same N, same error statistics), which the uncertainty Monte Carlo
+  // (`expose --uncertainty-runs`) draws per run to sample the view-factor term.
+  std::uint64_t scramble_seed = 0;
 };
+
+// The 32 bits a nonzero scramble seed XORs into each vertex's scramble input (splitmix64's
+// finaliser, folded); never 0, so no nonzero seed repeats seed 0's directions.
+constexpr std::uint32_t scramble_salt(std::uint64_t scramble_seed) {
+  if (scramble_seed == 0) return 0;
+  std::uint64_t z = scramble_seed + 0x9E3779B97F4A7C15ull;
+  z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
+  z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
+  z ^= z >> 31;
+  const auto salt = static_cast<std::uint32_t>(z ^ (z >> 32));
+  return salt ? salt : 1u;
+}
 
 // The pilot every vertex gets under `adaptive`. Measured on the MakeHuman body (docs/performance.md):
 // with 64 the vertices whose first estimates agree by chance or whose pilot misses a small occluder

@@ -22,6 +22,9 @@ constexpr std::uint32_t kCacheFormatVersion = 2;
 // Hashed after the direction count by adaptive entries only ("ADPT"), with the stop rule's version.
 constexpr std::uint32_t kAdaptiveKeyTag = 0x54504441u;
 constexpr std::uint32_t kAdaptiveVersion = 1;
+// Hashed by entries of a nonzero scramble seed only ("SEED", then the seed): seed 0's key is the
+// one of every entry written before the seed existed, and no seed finds another seed's entry.
+constexpr std::uint32_t kScrambleSeedKeyTag = 0x44454553u;
 
 // The project's content hash (common/content_hash.hpp), with the mesh's arrays in a fixed order.
 struct Hasher : ContentHash {
@@ -62,6 +65,10 @@ CacheKey view_factor_key(const geometry::Mesh& body, std::span<const geometry::M
     h.value(kAdaptiveKeyTag);
     h.value(kAdaptiveVersion);
     h.value(effective_target_error(sampling));
+  }
+  if (sampling.scramble_seed != 0) {
+    h.value(kScrambleSeedKeyTag);
+    h.value(sampling.scramble_seed);
   }
   h.mesh(body);
   h.value(std::uint64_t(occluders.size()));

@@ -1,6 +1,6 @@
 // On-disk cache of view factors, keyed by a content hash of everything they depend on: the body
 // mesh (positions, normals, triangles), the occluder meshes in the body frame, the direction count,
-// the estimator (fixed or adaptive, with its target error), the ray-origin method's and the sampler's versions. A changed input gives a new key, hence a miss.
+// the estimator (fixed or adaptive, with its target error), the scramble seed (when not 0), the ray-origin method's and the sampler's versions. A changed input gives a new key, hence a miss.
 #pragma once
 
 #include <cstdint>
@@ -23,7 +23,8 @@ struct CacheKey {
 // The key of factors computed with `sampling`. The fixed estimator's key is the one of format 2
 // (so the entries written before the adaptive estimator are still found, and read as fixed); the
 // adaptive estimator's adds its tag and target error, so a fixed entry is never read as adaptive
-// (nor one adaptive target as another).
+// (nor one adaptive target as another). A nonzero scramble seed adds its tag and value the same
+// way (seed 0's key is unchanged, so existing caches stay valid).
 CacheKey view_factor_key(const geometry::Mesh& body, std::span<const geometry::Mesh* const> occluders,
                          const SkySampling& sampling);
 // The fixed estimator's key with `directions` per vertex.

@@ -193,6 +193,7 @@ ViewFactors compute_view_factors(RTCScene scene, const geometry::Mesh& mesh, con
   const auto count = std::uint32_t(std::max(sampling.directions, 1));
   const bool adaptive = sampling.estimator == Estimator::adaptive;
   const double target = effective_target_error(sampling);
+  const std::uint32_t salt = scramble_salt(sampling.scramble_seed);  // 0 for seed 0: today's scrambles
   // The two Sobol coordinates of each index, shared by all vertices (each scrambles them with its
   // own seeds): building them per ray was a third of the time of a view-factor pass.
   std::vector<std::uint32_t> sobol0(count), sobol1(count);
@@ -209,7 +210,8 @@ ViewFactors compute_view_factors(RTCScene scene, const geometry::Mesh& mesh, con
         continue;
       }
       const TangentFrame frame(Vec3(mesh.normals[v]));
-      const std::uint32_t seed0 = hash32(std::uint32_t(v) * 2u + 0x9e3779b9u), seed1 = hash32(seed0 ^ 0x85ebca6bu);
+      // XOR with the salt is a bijection of the vertex inputs: within a run every vertex keeps its own seeds.
+      const std::uint32_t seed0 = hash32((std::uint32_t(v) * 2u + 0x9e3779b9u) ^ salt), seed1 = hash32(seed0 ^ 0x85ebca6bu);
       Tally tally;
       const auto pilot = std::uint32_t(kAdaptivePilotDirections);
       if (!adaptive || count <= pilot) {

@@ -34,7 +34,7 @@ struct ViewFactors {
 enum class HorizonSplit { exact, sampled };
 
 // Cosine-weighted Owen-scrambled Sobol directions per vertex (vertex i always gets the same
-// sequence, whatever the thread count; the adaptive estimator takes a prefix of it, so one vertex's
+// sequence for a given sampling.scramble_seed, whatever the thread count; the adaptive estimator takes a prefix of it, so one vertex's
 // rays never depend on another's). Vertices with a zero `mask` entry get 0 and cast no ray. With
 // `exact`, the sky's zenith moment is post-stratified too: the free-plane value
 // sky::free_plane_zenith_moment(n_z) times the cos(theta)-weighted free fraction of the rising rays.
