@@ -12,6 +12,7 @@
 #include "cli/commands.hpp"
 #include "expose/expose_job.hpp"
 #include "expose/expose_render.hpp"
+#include "expose/expose_uncertainty.hpp"
 #include "engine/exposure/mannequin_provider.hpp"
 #include "engine/profile/profile.hpp"
 
@@ -30,6 +31,7 @@ struct ExposeCommand {
   std::string colour_map = "both";
   double scale_max_jm2 = 0;
   bool no_render = false;
+  std::vector<std::string> uncertainty_sources{"all"};  // the Monte Carlo's sampled sources, by name
 };
 
 int run(ExposeCommand& cmd) {
@@ -66,8 +68,23 @@ int run(ExposeCommand& cmd) {
     std::cerr << "uvdose expose: " << provider.message() << "\n";
     return 1;
   }
+  auto sampled = parse_monte_carlo_sources(cmd.uncertainty_sources);
+  if (!sampled) {
+    std::cerr << "uvdose expose: " << sampled.message() << "\n";
+    return 1;
+  }
+  cmd.job.uncertainty_sources = *sampled;
   ExposeDependencies deps;
   deps.bodies = std::move(provider.value());
+  // The Monte Carlo's view-factor term: the same bodies, their directions drawn with the run's seed.
+  // Not through the disk cache: an entry per run and posture (160 KB each on the full body) would
+  // be read again only by this very command, and would crowd the cache uvdosed shares.
+  deps.reseeded_bodies = [settings = cmd.mannequin](std::uint64_t view_factor_seed) {
+    exposure::MannequinBodySettings s = settings;
+    s.visibility.view_factor_seed = view_factor_seed;
+    s.visibility.cache_dir.clear();
+    return exposure::mannequin_body_provider(s);
+  };
   // The render module: PLY with vertex colours and PNG views of the total dose of the whole run.
   if (!cmd.no_render) {
     auto maps = parse_render_maps(cmd.colour_map);
@@ -155,6 +172,10 @@ void register_expose(CLI::App& app, Runner& run_command) {
       ->check(finite_in(0, 100000));
   sub->add_option("--uncertainty-seed", cmd->job.uncertainty_seed, "seed of the Monte Carlo runs (same seed, same numbers)")
       ->check(finite_in(0, 1.8446744073709552e19));
+  sub->add_option("--uncertainty-sources", cmd->uncertainty_sources,
+                  "sources the Monte Carlo runs perturb: all (default) or some of calibration, cosine, split, view_factors, "
+                  "bearings, albedo (view_factors recomputes every posture's view factors per run)")
+      ->delimiter(',');
   sub->callback([&run_command, cmd] { run_command = [cmd] { return run(*cmd); }; });
 }
 

@@ -5,6 +5,7 @@
 #include "expose/expose_job.hpp"
 
 #include <fmt/format.h>
+#include <fmt/ranges.h>
 #include <nlohmann/json.hpp>
 
 #include <cmath>
@@ -138,6 +139,9 @@ Status check_options(const ExposeOptions& opt) {
   if (!in(opt.direct_table_step_deg, 0.0, 10.0)) return outside("--direct-table-step", opt.direct_table_step_deg, 0.0, 10.0, "");
   if (opt.uncertainty_runs < 0 || opt.uncertainty_runs > 100000)
     return outside("--uncertainty-runs", opt.uncertainty_runs, 0, 100000, "");
+  // One run has no spread: its interval would be 0 wide and read as "no uncertainty".
+  if (opt.uncertainty_runs == 1)
+    return make_error("--uncertainty-runs: 1 run gives no spread; give 0 (no Monte Carlo check) or at least 2");
   return Ok{};
 }
 
@@ -375,34 +379,40 @@ int run_expose(const ExposeOptions& opt, const ExposeDependencies& deps, std::os
                                {"body_resolution_pct", us.body_resolution_pct}};
   std::string monte_carlo_text;
   if (opt.uncertainty_runs > 0) {
-    auto mc = run_uncertainty_monte_carlo(monte_carlo_minutes, prof, bodies, exposure_options, us, opt.uncertainty_runs,
-                                          opt.uncertainty_seed);
+    MonteCarloSources sampled = opt.uncertainty_sources;
+    if (!deps.reseeded_bodies) sampled.view_factors = false;  // no rays to re-draw
+    auto mc = run_uncertainty_monte_carlo(monte_carlo_minutes, prof, bodies, deps.reseeded_bodies, exposure_options, us, sampled,
+                                          opt.uncertainty_runs, opt.uncertainty_seed);
     if (!mc) return fail(mc.message());
     std::ofstream mc_csv(dir / "total_zone_uncertainty_mc.csv");
-    mc_csv << "zone,total_jm2,mc_p2_5_jm2,mc_p97_5_jm2,mc_half_width_jm2,U95_sampled_jm2,ratio\n";
+    mc_csv << "zone,total_jm2,mc_p2_5_jm2,mc_p97_5_jm2,mc_half_width_jm2,U95_sampled_jm2,ratio,mc_sd_jm2,u_sampled_jm2\n";
     nlohmann::json mc_zones = nlohmann::json::array();
     double worst = 0;
     std::string worst_zone;
     for (std::size_t i = 0; i < mc->size(); ++i) {
       const MonteCarloZone& z = (*mc)[i];
       const double lo = z.percentile(2.5), hi = z.percentile(97.5), half = (hi - lo) / 2;
-      const double analytic = sampled_sources_only(total_unc[i]).U95_jm2();
+      const dose::ZoneUncertainty analytic_u = sampled_sources_only(total_unc[i], sampled);
+      const double analytic = analytic_u.U95_jm2(), sd = z.standard_deviation();
       const double ratio = analytic > 0 ? half / analytic : 0.0;
       if (analytic > 0 && (worst_zone.empty() || std::fabs(ratio - 1) > std::fabs(worst - 1))) {
         worst = ratio;
         worst_zone = z.zone;
       }
-      mc_csv << fmt::format("{},{:.10g},{:.10g},{:.10g},{:.6g},{:.6g},{:.4f}\n", z.zone, total_rows[i].mean.total_jm2(), lo, hi, half,
-                            analytic, ratio);
+      mc_csv << fmt::format("{},{:.10g},{:.10g},{:.10g},{:.6g},{:.6g},{:.4f},{:.6g},{:.6g}\n", z.zone, total_rows[i].mean.total_jm2(), lo,
+                            hi, half, analytic, ratio, sd, analytic_u.u_jm2());
       mc_zones.push_back({{"zone", z.zone}, {"p2_5_jm2", lo}, {"p97_5_jm2", hi}, {"half_width_jm2", half},
-                          {"U95_sampled_jm2", analytic}, {"ratio", ratio}});
+                          {"U95_sampled_jm2", analytic}, {"ratio", ratio}, {"sd_jm2", sd}, {"u_sampled_jm2", analytic_u.u_jm2()}});
     }
-    total_json["uncertainty_monte_carlo"] = {{"runs", opt.uncertainty_runs}, {"seed", opt.uncertainty_seed}, {"zones", std::move(mc_zones)}};
+    total_json["uncertainty_monte_carlo"] = {{"runs", opt.uncertainty_runs}, {"seed", opt.uncertainty_seed},
+                                             {"sources", sampled.names()}, {"zones", std::move(mc_zones)}};
     if (!mc_csv) return fail((dir / "total_zone_uncertainty_mc.csv").string() + ": cannot write");
+    const std::vector<std::string> names = sampled.names();
     monte_carlo_text = fmt::format(
         "Monte Carlo: {} runs (seed {}): the 95 % interval's half-width over the analytic U95 of the sources it samples "
-        "(calibration, cosine, split, albedo, bearings), worst zone {} at {:.3f}; total_zone_uncertainty_mc.csv\n",
-        opt.uncertainty_runs, opt.uncertainty_seed, worst_zone.empty() ? "-" : worst_zone, worst);
+        "({}), worst zone {} at {:.3f}; total_zone_uncertainty_mc.csv\n",
+        opt.uncertainty_runs, opt.uncertainty_seed, names.empty() ? std::string("none") : fmt::format("{}", fmt::join(names, ", ")),
+        worst_zone.empty() ? "-" : worst_zone, worst);
   }
   daily_json << "\n ],\n \"total\": " << total_json.dump() << "\n}\n";
   {

@@ -15,6 +15,7 @@
 #include "engine/dose/uncertainty.hpp"
 #include "engine/exposure/profile_exposure.hpp"
 #include "engine/sky/derive.hpp"
+#include "expose/expose_uncertainty.hpp"
 
 namespace uvdose::cli {
 
@@ -52,6 +53,9 @@ struct ExposeOptions {
   std::optional<double> calibration_uncertainty_pct, cosine_error_pct, albedo_uncertainty;  // options over the station
   int uncertainty_runs = 0;            // > 0: the Monte Carlo check with that many runs
   std::uint64_t uncertainty_seed = 1;  // its seed (the same seed, the same numbers)
+  // The sources its runs perturb (--uncertainty-sources): all by default; view_factors needs
+  // ExposeDependencies::reseeded_bodies.
+  MonteCarloSources uncertainty_sources{};
   // The budget's model figures of the body a run builds: its resolution's error and its view
   // factors' sampling error (`uvdose expose` and a campaign's shards alike).
   void follow_body(const std::string& resolution, int directions) {
@@ -68,6 +72,10 @@ using RenderOutputs =
 struct ExposeDependencies {
   exposure::BodyProvider bodies;
   RenderOutputs render;
+  // `bodies` again with view factors from another scramble seed: what the Monte Carlo check's
+  // view-factor term draws per run. Empty (bodies whose view factors are not sampled by rays, as
+  // the tests' analytic ones): the Monte Carlo leaves view_factors out, and says so in its sources.
+  ReseededBodies reseeded_bodies{};
 };
 
 // Writes into out_dir: daily_zone_doses.csv, daily_zone_doses.json (days and the total),

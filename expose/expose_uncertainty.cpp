@@ -2,6 +2,9 @@
 // Monte Carlo re-runs with perturbed components (a deterministic normal stream per seed and run).
 #include "expose/expose_uncertainty.hpp"
 
+#include <fmt/format.h>
+#include <fmt/ranges.h>
+
 #include <algorithm>
 #include <cmath>
 #include <map>
@@ -30,11 +33,72 @@ Result<dose::UncertaintySettings> uncertainty_settings(const std::string& statio
   return base;
 }
 
-dose::ZoneUncertainty sampled_sources_only(const dose::ZoneUncertainty& u) {
+namespace {
+constexpr dose::UncertaintySource kSampleable[] = {dose::UncertaintySource::calibration, dose::UncertaintySource::cosine,
+                                                   dose::UncertaintySource::split, dose::UncertaintySource::view_factors,
+                                                   dose::UncertaintySource::bearings, dose::UncertaintySource::albedo};
+}  // namespace
+
+bool MonteCarloSources::sampled(dose::UncertaintySource source) const {
+  switch (source) {
+    case dose::UncertaintySource::calibration: return calibration;
+    case dose::UncertaintySource::cosine: return cosine;
+    case dose::UncertaintySource::split: return split;
+    case dose::UncertaintySource::view_factors: return view_factors;
+    case dose::UncertaintySource::bearings: return bearings;
+    case dose::UncertaintySource::albedo: return albedo;
+    case dose::UncertaintySource::body_resolution: return false;
+  }
+  return false;
+}
+
+std::vector<std::string> MonteCarloSources::names() const {
+  std::vector<std::string> out;
+  for (auto source : kSampleable)
+    if (sampled(source)) out.emplace_back(dose::to_string(source));
+  return out;
+}
+
+std::vector<std::string> monte_carlo_source_names() { return MonteCarloSources{}.names(); }
+
+Result<MonteCarloSources> parse_monte_carlo_sources(const std::vector<std::string>& names) {
+  MonteCarloSources none{false, false, false, false, false, false};
+  if (names.empty()) return make_error("--uncertainty-sources: no source named (give all or some of " +
+                                       fmt::format("{}", fmt::join(monte_carlo_source_names(), ", ")) + ")");
+  for (const std::string& name : names) {
+    if (name == "all") return MonteCarloSources{};
+    bool known = false;
+    for (auto source : kSampleable) {
+      if (name != dose::to_string(source)) continue;
+      known = true;
+      switch (source) {
+        case dose::UncertaintySource::calibration: none.calibration = true; break;
+        case dose::UncertaintySource::cosine: none.cosine = true; break;
+        case dose::UncertaintySource::split: none.split = true; break;
+        case dose::UncertaintySource::view_factors: none.view_factors = true; break;
+        case dose::UncertaintySource::bearings: none.bearings = true; break;
+        case dose::UncertaintySource::albedo: none.albedo = true; break;
+        case dose::UncertaintySource::body_resolution: break;
+      }
+    }
+    if (!known)
+      return make_error(fmt::format("--uncertainty-sources: '{}' is not a sampled source (all, {})", name,
+                                    fmt::join(monte_carlo_source_names(), ", ")));
+  }
+  return none;
+}
+
+dose::ZoneUncertainty sampled_sources_only(const dose::ZoneUncertainty& u, const MonteCarloSources& sources) {
   dose::ZoneUncertainty s = u;
-  s.u_jm2_by_source[static_cast<int>(dose::UncertaintySource::view_factors)] = 0;
-  s.u_jm2_by_source[static_cast<int>(dose::UncertaintySource::body_resolution)] = 0;
+  for (int i = 0; i < dose::kUncertaintySourceCount; ++i)
+    if (!sources.sampled(static_cast<dose::UncertaintySource>(i))) s.u_jm2_by_source[static_cast<std::size_t>(i)] = 0;
   return s;
+}
+
+std::uint64_t monte_carlo_view_factor_seed(std::uint64_t seed, int run) {
+  // Wraps modulo 2^64 for any seed (the option takes every uint64); 0 would be the unperturbed sampling.
+  const std::uint64_t s = seed * 0x9E3779B97F4A7C15ull + static_cast<std::uint64_t>(run) + 1;
+  return s ? s : 1;
 }
 
 double MonteCarloZone::percentile(double p) const {
@@ -43,6 +107,15 @@ double MonteCarloZone::percentile(double p) const {
   const auto lo = static_cast<std::size_t>(std::floor(rank));
   const std::size_t hi = std::min(lo + 1, total_jm2.size() - 1);
   return total_jm2[lo] + (rank - static_cast<double>(lo)) * (total_jm2[hi] - total_jm2[lo]);
+}
+
+double MonteCarloZone::standard_deviation() const {
+  if (total_jm2.size() < 2) return 0;
+  double mean = 0;
+  for (double v : total_jm2) mean += v / static_cast<double>(total_jm2.size());
+  double squares = 0;
+  for (double v : total_jm2) squares += (v - mean) * (v - mean);
+  return std::sqrt(squares / static_cast<double>(total_jm2.size() - 1));
 }
 
 namespace {
@@ -80,16 +153,24 @@ class NormalStream {
 Result<std::vector<MonteCarloZone>> run_uncertainty_monte_carlo(const std::vector<pipeline::PreparedMinute>& minutes,
                                                                 const profile::Profile& profile,
                                                                 const exposure::BodyProvider& bodies,
+                                                                const ReseededBodies& reseeded,
                                                                 const exposure::ExposureOptions& options,
-                                                                const dose::UncertaintySettings& settings, int runs,
+                                                                const dose::UncertaintySettings& settings,
+                                                                const MonteCarloSources& sources, int runs,
                                                                 std::uint64_t seed) {
+  if (sources.view_factors && !reseeded)
+    return make_error("the uncertainty Monte Carlo cannot sample view_factors: these bodies have no re-seeded view factors "
+                      "(leave view_factors out of --uncertainty-sources)");
   const exposure::BodyProvider cached = exposure::caching_provider(bodies);
   std::vector<MonteCarloZone> zones;
   for (int run = 0; run < runs; ++run) {
+    // Every draw is made whether its source is sampled or not: a source's draws stay the same
+    // whichever others are sampled (the runs of `--uncertainty-sources X` are those of all, for X).
     NormalStream normal(seed * 0x100000001B3ull + static_cast<std::uint64_t>(run) + 1);
-    const double calibration = 1.0 + settings.calibration_pct / 100.0 * normal.next();
-    const double cosine_draw = normal.next();
-    const double albedo_offset = settings.albedo_uncertainty * normal.next();
+    const double calibration_draw = normal.next(), cosine_draw_all = normal.next(), albedo_draw = normal.next();
+    const double calibration = 1.0 + (sources.calibration ? settings.calibration_pct / 100.0 * calibration_draw : 0.0);
+    const double cosine_draw = sources.cosine ? cosine_draw_all : 0.0;
+    const double albedo_offset = sources.albedo ? settings.albedo_uncertainty * albedo_draw : 0.0;
     std::map<date::local_days, double> split_draw;  // one per local day of the profile
 
     profile::Profile perturbed = profile;
@@ -97,8 +178,15 @@ Result<std::vector<MonteCarloZone>> run_uncertainty_monte_carlo(const std::vecto
       if (p.albedo) p.albedo = std::clamp(*p.albedo + albedo_offset, 0.0, 1.0);
     exposure::ExposureOptions o = options;
     o.report_increments = false;
-    o.bearing_seed = seed * 1000003ull + static_cast<std::uint64_t>(run) + 1;
-    auto created = exposure::ProfileExposure::create(std::move(perturbed), cached, o);
+    o.bearing_seed = sources.bearings ? seed * 1000003ull + static_cast<std::uint64_t>(run) + 1 : 0;
+    exposure::BodyProvider run_bodies = cached;
+    if (sources.view_factors) {
+      // This run's own draw of every body's view-factor directions (bodies freed when the run ends).
+      auto fresh = reseeded(monte_carlo_view_factor_seed(seed, run));
+      if (!fresh) return fresh.error();
+      run_bodies = std::move(*fresh);
+    }
+    auto created = exposure::ProfileExposure::create(std::move(perturbed), run_bodies, o);
     if (!created) return created.error();
     exposure::ProfileExposure& pe = *created;
     dose::DoseAccumulator total = pe.new_accumulator();
@@ -109,7 +197,7 @@ Result<std::vector<MonteCarloZone>> run_uncertainty_monte_carlo(const std::vecto
       const double mu = zenith < 90 ? std::cos(zenith * std::numbers::pi / 180.0) : 0.0;
       const date::local_days day = profile.local_day(m.minute_start_utc);
       auto [it, fresh] = split_draw.try_emplace(day, 0.0);
-      if (fresh) it->second = normal.next();
+      if (fresh) it->second = normal.next() * (sources.split ? 1.0 : 0.0);
       // The diffuse error moves light between diffuse and direct (the measured global stays); the
       // cosine error is the direct beam's; the calibration scales every reading.
       const double split_pct = (c.flags & sky::kFlagDiffuseFromFraction) ? settings.diffuse_modelled_pct : settings.diffuse_measured_pct;

@@ -10,10 +10,12 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <set>
 #include <sstream>
 
 #include "common/time.hpp"
 #include "engine/exposure/mannequin_provider.hpp"
+#include "engine/profile/profile.hpp"
 #include "engine/solar/spa.hpp"
 #include "expose/expose_job.hpp"
 #include "tests/expose/expose_test_support.hpp"
@@ -62,6 +64,9 @@ class ExposeUncertainty : public ::testing::Test {
     return o;
   }
   static exposure::BodyProvider coarse_body() { return testing::coarse_body_provider(); }
+  static ReseededBodies reseeded_coarse_body() {
+    return [](std::uint64_t seed) { return exposure::mannequin_body_provider(uvdose::testing::coarse_body_settings(seed)); };
+  }
   static std::string read(const fs::path& p) {
     std::ifstream in(p);
     return {std::istreambuf_iterator<char>(in), {}};
@@ -97,14 +102,17 @@ TEST_F(ExposeUncertainty, EveryZoneDoseCarriesUAndU95AndTheBudgetsSources) {
 }
 
 TEST_F(ExposeUncertainty, MonteCarloIntervalMatchesTheAnalyticU95WithinTwentyPercentOnEveryLitZone) {
-  const exposure::BodyProvider body = coarse_body();
+  // Every sampled source, the view-factor seed included (each run's bodies re-seeded).
   std::ostringstream out, err;
   ExposeOptions o = options("mc");
+  o.uncertainty.view_factor_pct = dose::view_factor_sampling_pct(32);
   o.uncertainty_runs = 120;
   o.uncertainty_seed = 7;
-  ASSERT_EQ(run_expose(o, {body, {}}, out, err), 0) << err.str();
+  ASSERT_EQ(run_expose(o, {coarse_body(), {}, reseeded_coarse_body()}, out, err), 0) << err.str();
   std::ifstream in(dir_ / "mc" / "daily_zone_doses.json");
   const auto j = nlohmann::json::parse(in);
+  EXPECT_EQ(j["total"]["uncertainty_monte_carlo"]["sources"],
+            nlohmann::json::array({"calibration", "cosine", "split", "view_factors", "bearings", "albedo"}));
   const auto& zones = j["total"]["uncertainty_monte_carlo"]["zones"];
   const auto& totals = j["total"]["zones"];
   ASSERT_EQ(zones.size(), totals.size());
@@ -138,6 +146,142 @@ TEST_F(ExposeUncertainty, MonteCarloIsDeterministicForASeedAndDiffersBetweenSeed
   EXPECT_GT(a.size(), 100u);
   EXPECT_EQ(a, b);
   EXPECT_NE(a, c);
+}
+
+// The view-factor term alone: each run's bodies draw their own directions (32 per vertex on the
+// coarse body), every other input unperturbed. Its spread is the sampling error of the zone doses,
+// measured the way docs/performance.md measured the analytic figure: the error of one draw (seed 0)
+// against converged view factors (1,024 directions), RMS over the lit zones.
+TEST_F(ExposeUncertainty, MonteCarloOfTheViewFactorSeedAloneMatchesTheErrorAgainstConvergedViewFactors) {
+  const ExposeDependencies deps{coarse_body(), {}, reseeded_coarse_body()};
+  std::ostringstream out, err;
+  ExposeOptions o = options("vf");
+  o.uncertainty.view_factor_pct = dose::view_factor_sampling_pct(32);
+  o.uncertainty_runs = 40;
+  o.uncertainty_seed = 11;
+  o.uncertainty_sources = *parse_monte_carlo_sources({"view_factors"});
+  ASSERT_EQ(run_expose(o, deps, out, err), 0) << err.str();
+  EXPECT_NE(out.str().find("the sources it samples (view_factors)"), std::string::npos) << out.str();
+  // The converged answer: the same run on view factors of 1,024 directions.
+  exposure::MannequinBodySettings converged = uvdose::testing::coarse_body_settings();
+  converged.visibility.directions = 1024;
+  const ExposeOptions ref = options("converged");
+  ASSERT_EQ(run_expose(ref, {*exposure::mannequin_body_provider(converged), {}}, out, err), 0) << err.str();
+
+  auto json = [&](const std::string& name) {
+    std::ifstream in(dir_ / name / "daily_zone_doses.json");
+    return nlohmann::json::parse(in);
+  };
+  const auto j = json("vf"), c = json("converged");
+  EXPECT_EQ(j["total"]["uncertainty_monte_carlo"]["sources"], nlohmann::json::array({"view_factors"}));
+  const auto& zones = j["total"]["uncertainty_monte_carlo"]["zones"];
+  const auto& totals = j["total"]["zones"];
+  const auto& reference = c["total"]["zones"];
+  ASSERT_EQ(zones.size(), totals.size());
+  ASSERT_EQ(reference.size(), totals.size());
+  double mean_dose = 0;
+  for (const auto& z : totals) mean_dose += z["total_jm2"].get<double>() / static_cast<double>(totals.size());
+  double sq_sd = 0, sq_error = 0, sq_analytic = 0;
+  int lit = 0, spread = 0;
+  for (std::size_t i = 0; i < zones.size(); ++i) {
+    const double total = reference[i]["total_jm2"];
+    if (total < 0.1 * mean_dose) continue;
+    ++lit;
+    const double sd = zones[i]["sd_jm2"];
+    spread += sd > 1e-6 * total;
+    // The analytic term is the only one left in the compared budget.
+    EXPECT_NEAR(zones[i]["u_sampled_jm2"].get<double>(), totals[i]["u_jm2_by_source"]["view_factors"].get<double>(), 1e-9 * total);
+    sq_sd += std::pow(sd / total, 2);
+    sq_error += std::pow((totals[i]["total_jm2"].get<double>() - total) / total, 2);
+    sq_analytic += std::pow(totals[i]["u_jm2_by_source"]["view_factors"].get<double>() / total, 2);
+  }
+  ASSERT_GT(lit, 30);
+  // Zones whose every vertex sees an unobstructed hemisphere are exact under any seed (the horizon
+  // split); the others spread.
+  EXPECT_GT(spread, lit * 3 / 4);
+  const double rms_sd = std::sqrt(sq_sd / lit), rms_error = std::sqrt(sq_error / lit), rms_analytic = std::sqrt(sq_analytic / lit);
+  std::printf("view-factor term, RMS over %d lit zones: Monte Carlo sd %.4f %%, seed 0 against 1,024 directions %.4f %%, analytic %.4f %%\n",
+              lit, 100 * rms_sd, 100 * rms_error, 100 * rms_analytic);
+  EXPECT_NEAR(rms_sd / rms_error, 1.0, 0.2);
+}
+
+TEST(MonteCarloSources, NamesAreTheBudgetsSourcesAndAnUnknownOneIsRefusedByName) {
+  EXPECT_EQ(monte_carlo_source_names(), (std::vector<std::string>{"calibration", "cosine", "split", "view_factors", "bearings", "albedo"}));
+  EXPECT_EQ(parse_monte_carlo_sources({"all"})->names(), monte_carlo_source_names());
+  const auto two = parse_monte_carlo_sources({"albedo", "calibration"});
+  ASSERT_TRUE(two) << two.message();
+  EXPECT_EQ(two->names(), (std::vector<std::string>{"calibration", "albedo"}));
+  for (const std::vector<std::string>& bad : {std::vector<std::string>{"body_resolution"}, {"calibration", "bogus"}, {""}, {}}) {
+    const auto r = parse_monte_carlo_sources(bad);
+    ASSERT_FALSE(r) << (bad.empty() ? "" : bad.back());
+    EXPECT_NE(r.message().find("--uncertainty-sources"), std::string::npos) << r.message();
+    if (!bad.empty() && !bad.back().empty()) {
+      EXPECT_NE(r.message().find("'" + bad.back() + "'"), std::string::npos) << r.message();
+    }
+  }
+  // The body resolution is a model error: never sampled, so never in the compared budget.
+  dose::ZoneUncertainty u;
+  u.u_jm2_by_source.fill(1.0);
+  const dose::ZoneUncertainty s = sampled_sources_only(u, *two);
+  EXPECT_EQ(s.of(dose::UncertaintySource::calibration), 1.0);
+  EXPECT_EQ(s.of(dose::UncertaintySource::albedo), 1.0);
+  EXPECT_EQ(s.of(dose::UncertaintySource::view_factors), 0.0);
+  EXPECT_EQ(s.of(dose::UncertaintySource::body_resolution), 0.0);
+  EXPECT_EQ(sampled_sources_only(u, MonteCarloSources{}).of(dose::UncertaintySource::body_resolution), 0.0);
+}
+
+TEST(MonteCarloSources, ViewFactorSeedsAreNeverZeroAndDifferByRunAndSeed) {
+  std::set<std::uint64_t> seen;
+  for (const std::uint64_t seed : {0ull, 1ull, 2ull, ~0ull})
+    for (int run = 0; run < 50; ++run) {
+      const std::uint64_t s = monte_carlo_view_factor_seed(seed, run);
+      EXPECT_NE(s, 0u) << seed << " " << run;
+      EXPECT_TRUE(seen.insert(s).second) << seed << " " << run;
+    }
+  // The seed whose first run wraps to 0 (seed x k + 1 == 0 modulo 2^64: seed = -1/k) gets 1, not
+  // the unperturbed sampling.
+  std::uint64_t inverse = 0x9E3779B97F4A7C15ull;  // Newton's iteration for the inverse of k modulo 2^64
+  for (int i = 0; i < 6; ++i) inverse *= 2 - 0x9E3779B97F4A7C15ull * inverse;
+  EXPECT_EQ(monte_carlo_view_factor_seed(0ull - inverse, 0), 1u);
+}
+
+TEST_F(ExposeUncertainty, TheViewFactorTermIsRefusedWithoutReseededBodiesAndLeftOutOfTheJobsMonteCarlo) {
+  const exposure::BodyProvider body = testing::analytic_provider();
+  auto loaded = profile::load_profile((dir_ / "profile.toml").string(), {});
+  ASSERT_TRUE(loaded) << loaded.message();
+  const auto r = run_uncertainty_monte_carlo({}, *loaded, body, {}, {}, {}, MonteCarloSources{}, 2, 1);
+  ASSERT_FALSE(r);
+  EXPECT_NE(r.message().find("view_factors"), std::string::npos) << r.message();
+  // The job on bodies that cannot be re-seeded samples the rest and says which.
+  std::ostringstream out, err;
+  ExposeOptions o = options("analytic");
+  o.uncertainty_runs = 3;
+  ASSERT_EQ(run_expose(o, {body, {}}, out, err), 0) << err.str();
+  std::ifstream in(dir_ / "analytic" / "daily_zone_doses.json");
+  EXPECT_EQ(nlohmann::json::parse(in)["total"]["uncertainty_monte_carlo"]["sources"],
+            nlohmann::json::array({"calibration", "cosine", "split", "bearings", "albedo"}));
+  EXPECT_NE(out.str().find("(calibration, cosine, split, bearings, albedo)"), std::string::npos) << out.str();
+}
+
+TEST_F(ExposeUncertainty, RunCountsWithoutASpreadAreRefusedAndZeroRunsWriteNoMonteCarlo) {
+  for (const int runs : {1, -1, 100001}) {
+    std::ostringstream out, err;
+    ExposeOptions o = options("bad_runs");
+    o.uncertainty_runs = runs;
+    EXPECT_EQ(run_expose(o, {testing::analytic_provider(), {}}, out, err), 1) << runs;
+    EXPECT_NE(err.str().find("--uncertainty-runs"), std::string::npos) << err.str();
+  }
+  std::ostringstream out, err;
+  ExposeOptions o = options("none");
+  ASSERT_EQ(run_expose(o, {testing::analytic_provider(), {}}, out, err), 0) << err.str();
+  EXPECT_FALSE(fs::exists(dir_ / "none" / "total_zone_uncertainty_mc.csv"));
+  std::ifstream in(dir_ / "none" / "daily_zone_doses.json");
+  EXPECT_FALSE(nlohmann::json::parse(in)["total"].contains("uncertainty_monte_carlo"));
+  // Two runs are the least with a spread.
+  o = options("two");
+  o.uncertainty_runs = 2;
+  ASSERT_EQ(run_expose(o, {testing::analytic_provider(), {}}, out, err), 0) << err.str();
+  EXPECT_TRUE(fs::exists(dir_ / "two" / "total_zone_uncertainty_mc.csv"));
 }
 
 TEST_F(ExposeUncertainty, UncertaintyInputsInTheStationFileAreRefusedByFileKeyAndValue) {
