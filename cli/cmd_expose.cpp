@@ -171,7 +171,7 @@ void register_expose(CLI::App& app, Runner& run_command) {
                   "Monte Carlo check of the uncertainty budget with N perturbed runs (total_zone_uncertainty_mc.csv)")
       ->check(finite_in(0, 100000));
   sub->add_option("--uncertainty-seed", cmd->job.uncertainty_seed, "seed of the Monte Carlo runs (same seed, same numbers)")
-      ->check(finite_in(0, 1.8446744073709552e19));
+      ->check(whole_number_in(0, UINT64_MAX));
   sub->add_option("--uncertainty-sources", cmd->uncertainty_sources,
                   "sources the Monte Carlo runs perturb: all (default) or some of calibration, cosine, split, view_factors, "
                   "bearings, albedo (view_factors recomputes every posture's view factors per run)")

@@ -218,7 +218,7 @@ void register_simulate_instrument(CLI::App& app, Runner& run) {
   sub->add_option("--speed", opt->speed, "simulated clock: virtual seconds per real second")
       ->check(finite_in(0.001, 1e7));
   sub->add_option("--start", opt->start, "simulated clock: ISO 8601 start instant (default: now)");
-  sub->add_option("--seed", opt->seed, "seed of clouds, noise and fault draws")->check(finite_in(0, 1.8446744073709552e19));
+  sub->add_option("--seed", opt->seed, "seed of clouds, noise and fault draws")->check(whole_number_in(0, UINT64_MAX));
   sub->add_option("--ozone-du", opt->ozone_du, "total ozone, DU: the annual mean of a seasonal cycle (Arosa's), or all year with --fixed-ozone")
       ->check(finite_in(100.0, 700.0));
   sub->add_flag("--fixed-ozone", opt->fixed_ozone, "the same total ozone every day (no seasonal cycle)");

@@ -58,7 +58,7 @@ void register_simulate_minutes(CLI::App& app, Runner& run) {
       ->check(finite_in(100.0, 700.0))
       ->capture_default_str();
   sub->add_flag("--fixed-ozone", opt->fixed_ozone, "the same total ozone every day (no seasonal cycle)");
-  sub->add_option("--seed", opt->seed, "seed of clouds and noise")->check(finite_in(0, 1.8446744073709552e19))->capture_default_str();
+  sub->add_option("--seed", opt->seed, "seed of clouds and noise")->check(whole_number_in(0, UINT64_MAX))->capture_default_str();
   sub->add_option("--out", opt->out, "output CSV")->required();
   sub->callback([&run, opt] { run = [opt] { return run_simulate_minutes(*opt); }; });
 }

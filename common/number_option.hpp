@@ -8,7 +8,9 @@
 
 #include <CLI/CLI.hpp>
 
+#include <charconv>
 #include <cmath>
+#include <cstdint>
 #include <sstream>
 #include <string>
 
@@ -43,6 +45,32 @@ inline CLI::Validator finite_number_check(double lowest, double highest, bool lo
   return v;
 }
 }  // namespace detail
+
+// A whole number in [lowest, highest], read exactly as an unsigned 64-bit integer: a seed near 2^64
+// cannot go through a double (2^64 itself rounds to the bound 1.8446744073709552e19 and was taken,
+// then clamped). NaN and infinity get the finite check's words; "2.5", "-1", "1e3" are refused.
+inline CLI::Validator whole_number_in(std::uint64_t lowest, std::uint64_t highest) {
+  const std::string range = "[" + std::to_string(lowest) + ", " + std::to_string(highest) + "]";
+  CLI::Validator v(
+      [lowest, highest, range](std::string& text) -> std::string {
+        const auto parsed = parse_double(text, {.blanks = true, .non_finite = true});
+        if (!parsed) return "'" + text + "' is not a number";
+        if (!std::isfinite(*parsed)) return "'" + text + "' is not a finite number (the range is " + range + ")";
+        const auto first = text.find_first_not_of(" \t");
+        const auto last = text.find_last_not_of(" \t");
+        if (first == std::string::npos) return "'" + text + "' is not a number";
+        const char* begin = text.data() + first;
+        const char* end = text.data() + last + 1;
+        std::uint64_t value = 0;
+        const auto [stop, error] = std::from_chars(begin, end, value);
+        if (error == std::errc::result_out_of_range) return "'" + text + "' is outside " + range;
+        if (error != std::errc() || stop != end) return "'" + text + "' is not a whole number in " + range;
+        if (value < lowest || value > highest) return std::to_string(value) + " is outside " + range;
+        return std::string();
+      },
+      "WHOLE in " + range, kFiniteNumberCheck);
+  return v;
+}
 
 // A finite number in [lowest, highest].
 inline CLI::Validator finite_in(double lowest, double highest) {

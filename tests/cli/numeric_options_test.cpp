@@ -160,5 +160,23 @@ TEST(NumericOptions, InRangeValuesPassAndOutOfRangeOnesNameTheRange) {
   EXPECT_NE(word.message.find("'cloudy' is not a number"), std::string::npos) << word.message;
 }
 
+// Seeds are whole 64-bit numbers read exactly: 2^64 - 1 is a seed, 2^64 is not (through a double
+// it rounded to the bound and was taken, then clamped), nor is a fraction or a negative number.
+TEST(NumericOptions, SeedsAreWholeSixtyFourBitNumbersReadExactly) {
+  for (const NumericOption& seed : {NumericOption{{"expose"}, "--uncertainty-seed"}, NumericOption{{"simulate"}, "--seed"},
+                                    NumericOption{{"simulate-minutes"}, "--seed"}}) {
+    EXPECT_FALSE(parse_with(seed, "18446744073709551615").refused_value) << seed.label();
+    EXPECT_FALSE(parse_with(seed, "0").refused_value) << seed.label();
+    const Outcome over = parse_with(seed, "18446744073709551616");
+    EXPECT_TRUE(over.refused_value) << seed.label();
+    EXPECT_NE(over.message.find("is outside [0, 18446744073709551615]"), std::string::npos) << over.message;
+    for (const char* bad : {"2.5", "-1", "1e3", "0x10"}) {
+      const Outcome o = parse_with(seed, bad);
+      EXPECT_TRUE(o.refused_value) << seed.label() << " " << bad;
+      EXPECT_NE(o.message.find(seed.name), std::string::npos) << o.message;
+    }
+  }
+}
+
 }  // namespace
 }  // namespace uvdose::cli
