@@ -163,7 +163,7 @@ TEST(NumericOptions, InRangeValuesPassAndOutOfRangeOnesNameTheRange) {
 // Seeds are whole 64-bit numbers read exactly: 2^64 - 1 is a seed, 2^64 is not (through a double
 // it rounded to the bound and was taken, then clamped), nor is a fraction or a negative number.
 TEST(NumericOptions, SeedsAreWholeSixtyFourBitNumbersReadExactly) {
-  for (const NumericOption& seed : {NumericOption{{"expose"}, "--uncertainty-seed"}, NumericOption{{"simulate"}, "--seed"},
+  for (const NumericOption& seed : {NumericOption{{"expose"}, "--uncertainty-seed"}, NumericOption{{"simulate-instrument"}, "--seed"},
                                     NumericOption{{"simulate-minutes"}, "--seed"}}) {
     EXPECT_FALSE(parse_with(seed, "18446744073709551615").refused_value) << seed.label();
     EXPECT_FALSE(parse_with(seed, "0").refused_value) << seed.label();
