@@ -34,3 +34,8 @@ add_dependencies(bench_archives uvdose)
 # docs/performance.md "Dose replay of a stored day".
 add_executable(bench_day_replay bench_day_replay.cpp)
 target_link_libraries(bench_day_replay PRIVATE uvdose_daemon)
+# Hemisphere-ray casts (issue 28, item 2): the view factors' rays through each Embree entry point,
+# bit-compared with compute_view_factors: docs/performance.md "Hemisphere rays: streams, packets or
+# single rays".
+add_executable(bench_view_factor_casts bench_view_factor_casts.cpp)
+target_link_libraries(bench_view_factor_casts PRIVATE uvdose_engine)

@@ -45,6 +45,7 @@ add_library(uvdose_geometry
   geometry/skinning.cpp
   visibility/embree_scene.cpp
   visibility/ray_origins.cpp
+  visibility/hemisphere_rays.cpp
   visibility/view_factors.cpp
   visibility/occluders.cpp
   visibility/supports.cpp

@@ -3,61 +3,26 @@
 
 #include <algorithm>
 #include <array>
-#include <iterator>
-#include <utility>
 #include <atomic>
 #include <cmath>
 #include <limits>
 #include <numbers>
 #include <stdexcept>
+#include <string>
 
 #include "common/parallel.hpp"
-#include "engine/sky/sky_model.hpp"
+#include "engine/visibility/hemisphere_rays.hpp"
 #include "engine/visibility/sampling.hpp"
 
 namespace uvdose::visibility {
 namespace {
 
 using geometry::Vec3;
-constexpr std::size_t kStream = 256;  // rays per rtcOccluded1M call
-constexpr int kSweep = 16;            // cells per side of the disk grid that orders a batch
+constexpr std::size_t kStream = kHemisphereBatch;  // rays per rtcOccluded1M call
 constexpr float kInf = std::numeric_limits<float>::infinity();
 // How much a partly blocked vertex's error shrinks when its rays double: the fixed estimator's RMS
 // on the body falls as N^-3/4 (docs/performance.md), so 2^-3/4.
 const double kChangeDecayPerDoubling = std::pow(2.0, -0.75);
-
-enum class Seen { sky, ground, blocked };
-
-void set_ray(RTCRay& r, const Vec3& o, const Vec3& d, float tfar) {
-  r.org_x = float(o.x);
-  r.org_y = float(o.y);
-  r.org_z = float(o.z);
-  r.tnear = 0.0f;
-  r.dir_x = float(d.x);
-  r.dir_y = float(d.y);
-  r.dir_z = float(d.z);
-  r.time = 0.0f;
-  r.tfar = tfar;
-  r.mask = 0xffffffffu;
-  r.id = 0;
-  r.flags = 0;
-}
-
-// Where a vertex's rays start, in the mesh frame, and how high above the world's ground it is.
-struct Origin {
-  Vec3 at;                 // the offset origin (exact float values)
-  double vertex_height_m;  // world z of the vertex itself: < 0 is under the ground
-  double height_m;         // world z of the origin, clamped at 0 (an on-ground vertex's origin may dip a few ULPs)
-};
-
-Origin origin_of(const geometry::Mesh& mesh, std::span<const geometry::Vec3f> origins, std::size_t v) {
-  const double ground_z = -mesh.frame_origin_m[2];
-  const Vec3 at(origins[v]);
-  return {at, double(mesh.positions_m[v][2]) - ground_z, std::max(0.0, at.z - ground_z)};
-}
-
-// Distance to the ground plane along d from an origin at height h, infinite for rays that do not descend.
-float ground_distance(double height_m, const Vec3& d) { return d.z < 0 ? float(height_m / -d.z) : kInf; }
 
 void check_origins(const geometry::Mesh& mesh, std::span<const geometry::Vec3f> origins) {
   if (origins.size() != mesh.vertex_count())
@@ -78,105 +43,25 @@ struct StreamTracer {
   bool blocked(std::size_t j) const { return rays[j].tfar == -kInf; }
 };
 
-}  // namespace
-
-namespace {
-
-// A vertex's ray counts so far; integers and sums taken in a fixed order, so the same rays give the same bits.
-struct Tally {
-  std::uint32_t cast = 0, up = 0, sky = 0, ground = 0;
-  double up_z = 0, sky_z = 0;  // sums of cos(theta) over the rising rays, and over the free ones
-};
-
-struct Estimate {
-  float f_sky, f_gnd, moment;
-};
-
-// How a tally becomes factors (the horizon split is explained where `exact` is taken).
-Estimate estimate_of(const Tally& t, const TangentFrame& frame, HorizonSplit split) {
-  const std::uint32_t count = t.cast;
-  if (split == HorizonSplit::exact) {
-    // Post-stratification on the horizon: the cosine-weighted share of the directions that
-    // rise is exactly (1 + n_z)/2 (the unobstructed tilted plane), so the rays only estimate
-    // which fraction of each side is free. That takes the horizon's own sampling noise out
-    // of every vertex (an unobstructed one becomes exact); a side that no ray sampled (its
-    // share below about 1/N) is taken as free as the other.
-    const double share_up = std::clamp((1.0 + frame.n.z) / 2.0, 0.0, 1.0);
-    const std::uint32_t down = count - t.up;
-    const double free_all = double(t.sky + t.ground) / count;
-    const double free_up = t.up ? double(t.sky) / t.up : free_all, free_down = down ? double(t.ground) / down : free_all;
-    Estimate e;
-    e.f_sky = float(share_up * free_up);
-    // The exact sum is at most 1; rounding to float must not push it over.
-    e.f_gnd = float(std::min((1.0 - share_up) * free_down, 1.0 - double(e.f_sky)));
-    // The zenith moment the same way: the free plane's, times the cos(theta)-weighted free share of
-    // the rising rays (an unobstructed vertex is exact). cos(theta) <= 1 makes M <= F_sky exactly;
-    // the two ratio estimates may cross by noise, so M is held under F_sky (a0 + a1 M stays >= 0).
-    const double moment_free = sky::free_plane_zenith_moment(frame.n.z);
-    const double free_up_z = t.up_z > 0 ? t.sky_z / t.up_z : free_up;
-    e.moment = std::min(float(moment_free * free_up_z), e.f_sky);
-    return e;
-  }
-  return {float(double(t.sky) / count), float(double(t.ground) / count), float(t.sky_z / count)};
-}
-
 // Traces the directions [first, last) of one vertex's sequence into `tally`, in batches of kStream.
 class VertexSampler {
  public:
-  VertexSampler(RTCScene scene, const std::vector<std::uint32_t>& sobol0, const std::vector<std::uint32_t>& sobol1)
-      : tracer_(scene, RTC_INTERSECT_CONTEXT_FLAG_INCOHERENT), sobol0_(sobol0), sobol1_(sobol1) {}
+  VertexSampler(RTCScene scene, const SobolTable& sobol)
+      : tracer_(scene, RTC_INTERSECT_CONTEXT_FLAG_INCOHERENT), writer_(sobol) {}
 
-  void trace(const Origin& o, const TangentFrame& frame, std::uint32_t seed0, std::uint32_t seed1, std::uint32_t first,
-             std::uint32_t last, Tally& tally) {
+  void trace(const HemisphereVertex& vertex, std::uint32_t first, std::uint32_t last, HemisphereTally& tally) {
     for (std::uint32_t i0 = first; i0 < last; i0 += kStream) {
       const std::uint32_t m = std::min<std::uint32_t>(kStream, last - i0);
-      // The batch is traced in the order of a serpentine sweep over the disk, not in sequence
-      // order (which jumps across the hemisphere): neighbouring rays then visit the same BVH
-      // nodes. Only counts are kept, so the order changes no count (and the sums' order is fixed).
-      std::fill(std::begin(cell_count_), std::end(cell_count_), 0u);
-      for (std::uint32_t j = 0; j < m; ++j) {
-        const std::uint32_t i = i0 + j;
-        float x, y, z;
-        concentric_cosine_direction(to_unit_float(owen_scramble(sobol0_[i], seed0)),
-                                    to_unit_float(owen_scramble(sobol1_[i], seed1)), x, y, z);
-        local_[j] = {x, y, z};
-        const int cx = std::clamp(int((x + 1.0f) * (kSweep / 2.0f)), 0, kSweep - 1);
-        const int cy = std::clamp(int((y + 1.0f) * (kSweep / 2.0f)), 0, kSweep - 1);
-        cell_[j] = std::uint16_t(cy * kSweep + (cy % 2 ? kSweep - 1 - cx : cx));
-        ++cell_count_[cell_[j]];
-      }
-      std::uint32_t start = 0;
-      for (auto& c : cell_count_) start += std::exchange(c, start);
-      for (std::uint32_t j = 0; j < m; ++j) {
-        const std::uint32_t k = cell_count_[cell_[j]]++;
-        const Vec3 d = frame.to_world(local_[j][0], local_[j][1], local_[j][2]);
-        set_ray(tracer_.rays[k], o.at, d, ground_distance(o.height_m, d));
-        dir_z_[k] = float(d.z);
-        tally.up += dir_z_[k] >= 0;
-        if (dir_z_[k] >= 0) tally.up_z += dir_z_[k];
-      }
+      writer_.write(vertex, i0, m, tracer_.rays.data(), dir_z_.data(), tally);
       tracer_.trace(m);
-      for (std::uint32_t j = 0; j < m; ++j) {
-        if (tracer_.blocked(j)) continue;
-        if (dir_z_[j] < 0) {
-          ++tally.ground;
-        } else {
-          ++tally.sky;
-          tally.sky_z += dir_z_[j];
-        }
-      }
-      tally.cast += m;
+      count_outcomes(tracer_.rays.data(), dir_z_.data(), m, tally);
     }
   }
 
  private:
   StreamTracer tracer_;
-  const std::vector<std::uint32_t>& sobol0_;
-  const std::vector<std::uint32_t>& sobol1_;
+  HemisphereRayWriter writer_;
   std::array<float, kStream> dir_z_{};
-  std::array<std::array<float, 3>, kStream> local_{};
-  std::array<std::uint16_t, kStream> cell_{};
-  std::uint32_t cell_count_[kSweep * kSweep] = {};
 };
 
 }  // namespace
@@ -193,27 +78,23 @@ ViewFactors compute_view_factors(RTCScene scene, const geometry::Mesh& mesh, con
   const auto count = std::uint32_t(std::max(sampling.directions, 1));
   const bool adaptive = sampling.estimator == Estimator::adaptive;
   const double target = effective_target_error(sampling);
-  // The two Sobol coordinates of each index, shared by all vertices (each scrambles them with its
-  // own seeds): building them per ray was a third of the time of a view-factor pass.
-  std::vector<std::uint32_t> sobol0(count), sobol1(count);
-  for (std::uint32_t i = 0; i < count; ++i) sobol0[i] = reverse_bits(i), sobol1[i] = sobol_dimension1(i);
+  const SobolTable sobol(count);
   std::atomic<std::uint64_t> total_cast{0};
   parallel_for(n, threads, 64, [&](std::size_t begin, std::size_t end) {
-    VertexSampler sampler(scene, sobol0, sobol1);
+    VertexSampler sampler(scene, sobol);
     std::uint64_t local_cast = 0;
     for (std::size_t v = begin; v < end; ++v) {
       if (mask && !(*mask)[v]) continue;
-      const Origin o = origin_of(mesh, origins, v);
-      if (o.vertex_height_m < 0) {  // under the ground plane: nothing but ground
+      const HemisphereVertex vertex = hemisphere_vertex(mesh, origins, v);
+      if (vertex.start.vertex_height_m < 0) {  // under the ground plane: nothing but ground
         vf.f_gnd[v] = 1.0f;
         continue;
       }
-      const TangentFrame frame(Vec3(mesh.normals[v]));
-      const std::uint32_t seed0 = hash32(std::uint32_t(v) * 2u + 0x9e3779b9u), seed1 = hash32(seed0 ^ 0x85ebca6bu);
-      Tally tally;
+      const TangentFrame& frame = vertex.frame;
+      HemisphereTally tally;
       const auto pilot = std::uint32_t(kAdaptivePilotDirections);
       if (!adaptive || count <= pilot) {
-        sampler.trace(o, frame, seed0, seed1, 0, count, tally);
+        sampler.trace(vertex, 0, count, tally);
       } else {
         // Rounds of doubling length from a quarter of the pilot; each round's change is the
         // difference between the F_sky estimate of all rays so far and that of the first half (the
@@ -224,29 +105,29 @@ ViewFactors compute_view_factors(RTCScene scene, const geometry::Mesh& mesh, con
         // The change is floored by a model of the error itself, share_up sqrt(p (1 - p)) n^-3/4 (a
         // scrambled net's error at a vertex whose rising rays are a fraction p free), so that a
         // partly blocked vertex whose estimates agree by chance still refines.
-        auto change = [&](const Estimate& a, const Estimate& b) {
+        auto change = [&](const HemisphereEstimate& a, const HemisphereEstimate& b) {
           const double share_up = std::clamp((1.0 + frame.n.z) / 2.0, 0.0, 1.0);
           const double p = tally.up ? double(tally.sky) / tally.up : 1.0;
           const double model = share_up * std::sqrt(p * (1 - p)) * std::pow(double(tally.cast), -0.75);
           return std::max(std::abs(double(a.f_sky) - b.f_sky), model);
         };
-        sampler.trace(o, frame, seed0, seed1, 0, pilot / 4, tally);
-        const Estimate quarter = estimate_of(tally, frame, split);
-        sampler.trace(o, frame, seed0, seed1, pilot / 4, pilot / 2, tally);
-        Estimate half = estimate_of(tally, frame, split);
+        sampler.trace(vertex, 0, pilot / 4, tally);
+        const HemisphereEstimate quarter = estimate_of(tally, frame, split);
+        sampler.trace(vertex, pilot / 4, pilot / 2, tally);
+        HemisphereEstimate half = estimate_of(tally, frame, split);
         double last_change = change(half, quarter);
         for (std::uint32_t done = pilot / 2; done < count;) {
           const std::uint32_t next = std::min(count, 2 * done);
-          sampler.trace(o, frame, seed0, seed1, done, next, tally);
+          sampler.trace(vertex, done, next, tally);
           done = next;
-          const Estimate now = estimate_of(tally, frame, split);
+          const HemisphereEstimate now = estimate_of(tally, frame, split);
           const double this_change = change(now, half);
           if (done >= pilot && std::max(this_change, kChangeDecayPerDoubling * last_change) <= target) break;
           last_change = this_change;
           half = now;
         }
       }
-      const Estimate e = estimate_of(tally, frame, split);
+      const HemisphereEstimate e = estimate_of(tally, frame, split);
       vf.f_sky[v] = e.f_sky;
       vf.f_gnd[v] = e.f_gnd;
       vf.sky_zenith_moment[v] = e.moment;
@@ -302,7 +183,7 @@ ViewFactors compute_view_factors_grid(RTCScene scene, const geometry::Mesh& mesh
     std::vector<float> dir_z(kStream);
     for (std::size_t v = begin; v < end; ++v) {
       const Vec3 nrm(mesh.normals[v]);
-      const Origin o = origin_of(mesh, origins, v);
+      const RayStart o = ray_start(mesh, origins, v);
       if (o.vertex_height_m < 0) {
         vf.f_gnd[v] = 1.0f;
         continue;
@@ -321,7 +202,7 @@ ViewFactors compute_view_factors_grid(RTCScene scene, const geometry::Mesh& mesh
       for (const Cell& c : cells) {
         const double cosine = dot(nrm, c.dir);
         if (cosine <= 0) continue;
-        set_ray(tracer.rays[m], o.at, c.dir, ground_distance(o.height_m, c.dir));
+        set_occlusion_ray(tracer.rays[m], o.at, c.dir, ground_distance(o.height_m, c.dir));
         weight[m] = cosine * c.solid_angle / std::numbers::pi;
         dir_z[m] = float(c.dir.z);
         if (++m == kStream) flush();
@@ -354,9 +235,9 @@ std::size_t direct_visibility(RTCScene scene, const geometry::Mesh& mesh, Vec3 t
       if (mask && !(*mask)[v]) continue;
       const Vec3 nrm(mesh.normals[v]);
       if (cull_facing_away && dot(nrm, to_sun) <= 0) continue;
-      const Origin o = origin_of(mesh, origins, v);
+      const RayStart o = ray_start(mesh, origins, v);
       if (o.vertex_height_m < 0 || to_sun.z <= 0) continue;  // the ground plane hides the sun
-      set_ray(ray, o.at, to_sun, kInf);
+      set_occlusion_ray(ray, o.at, to_sun, kInf);
       rtcOccluded1(scene, &context, &ray);
       visible[v] = ray.tfar == -kInf ? 0.0f : 1.0f;
       ++local_cast;
