@@ -4,6 +4,8 @@
 // sweep or across vertices, NM, 1Mp); each variant's F_sky, F_gnd and zenith moment must equal
 // compute_view_factors' to the bit. Prints a markdown table: median, min and max ms per body.
 #include <embree3/rtcore.h>
+#include <pmmintrin.h>
+#include <xmmintrin.h>
 
 #include <algorithm>
 #include <chrono>
@@ -15,6 +17,7 @@
 #include <limits>
 #include <memory>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "common/parallel.hpp"
@@ -81,6 +84,24 @@ class InterleavedPointers final : public Cast {
 
  private:
   std::vector<RTCRay*> pointers_;
+};
+
+// Another cast with flush-to-zero and denormals-are-zero set around it (Embree's verbose start-up
+// warns that without them performance may suffer), the thread's previous modes restored after.
+class FlushDenormals final : public Cast {
+ public:
+  explicit FlushDenormals(std::unique_ptr<Cast> inner) : inner_(std::move(inner)) {}
+  void cast(RTCScene scene, RTCIntersectContext& context, RTCRay* rays, std::size_t group, std::size_t per_vertex) override {
+    const unsigned ftz = _MM_GET_FLUSH_ZERO_MODE(), daz = _MM_GET_DENORMALS_ZERO_MODE();
+    _MM_SET_FLUSH_ZERO_MODE(_MM_FLUSH_ZERO_ON);
+    _MM_SET_DENORMALS_ZERO_MODE(_MM_DENORMALS_ZERO_ON);
+    inner_->cast(scene, context, rays, group, per_vertex);
+    _MM_SET_FLUSH_ZERO_MODE(ftz);
+    _MM_SET_DENORMALS_ZERO_MODE(daz);
+  }
+
+ private:
+  std::unique_ptr<Cast> inner_;
 };
 
 template <class Packet>
@@ -234,15 +255,17 @@ Variant packets(bool across, bool nm) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  // --directions N (the daemon's default, 256), --repetitions R (7), --threads T (2), --posture NAME.
-  int directions = 256, repetitions = 7, threads = 2;
-  std::string posture = "standing";
+  // --directions N (the daemon's default, 256), --repetitions R (5), --threads T (2), --posture NAME,
+  // --filter TEXT (only the variants whose name contains TEXT, besides the engine's pass).
+  int directions = 256, repetitions = 5, threads = 2;
+  std::string posture = "standing", filter;
   for (int i = 1; i + 1 < argc; ++i) {
     const std::string a = argv[i];
     if (a == "--directions") directions = std::stoi(argv[++i]);
     else if (a == "--repetitions") repetitions = std::max(1, std::stoi(argv[++i]));
     else if (a == "--threads") threads = std::stoi(argv[++i]);
     else if (a == "--posture") posture = argv[++i];
+    else if (a == "--filter") filter = argv[++i];
   }
   geometry::MakeHumanOptions mh;
   mh.posture = posture;
@@ -271,12 +294,19 @@ int main(int argc, char** argv) {
     return Variant{name, group, flags, [size] { return std::make_unique<Stream>(size); }};
   };
   std::vector<Variant> variants{
-      stream(256, incoherent),
+      {"rtcOccluded1M, one vertex's batch (up to 256 rays) per call", 1, incoherent,
+       [] { return std::make_unique<Stream>(kHemisphereBatch); }},
       {"rtcOccluded1, one ray per call", 1, incoherent, [] { return std::make_unique<Single>(); }},
+      stream(32, incoherent),  // the adaptive estimator's first rounds are 32 rays each
       stream(64, incoherent),
       stream(1024, incoherent),
       stream(4096, incoherent),
+      stream(16384, incoherent),
       stream(256, RTC_INTERSECT_CONTEXT_FLAG_COHERENT),
+      {"rtcOccluded1M, one vertex's batch per call, flush-to-zero and denormals-are-zero", 1, incoherent,
+       [] { return std::make_unique<FlushDenormals>(std::make_unique<Stream>(kHemisphereBatch)); }},
+      {"rtcOccluded1, one ray per call, flush-to-zero and denormals-are-zero", 1, incoherent,
+       [] { return std::make_unique<FlushDenormals>(std::make_unique<Single>()); }},
       packets<4>(false, false),
       packets<8>(false, false),
       packets<16>(false, false),
@@ -289,6 +319,13 @@ int main(int argc, char** argv) {
       {"rtcOccluded1Mp, ray i of 16 consecutive vertices", 16, incoherent,
        [] { return std::make_unique<InterleavedPointers>(); }},
   };
+
+  if (!filter.empty())
+    std::erase_if(variants, [&](const Variant& v) { return v.name.find(filter) == std::string::npos; });
+  if (variants.empty()) {
+    std::fprintf(stderr, "no variant matches --filter %s\n", filter.c_str());
+    return 2;
+  }
 
   // The engine's own pass is the reference of the bits; every variant must give them.
   const ViewFactors reference = compute_view_factors(scene->get(), mesh, directions, origins, threads);
@@ -319,14 +356,14 @@ int main(int argc, char** argv) {
   for (std::size_t v = 0; v < mesh.vertex_count(); ++v)
     rays += hemisphere_vertex(mesh, origins, v).start.vertex_height_m < 0 ? 0 : count;
   const Spread base = spread(ms[0]);
-  std::printf("| cast | ms per body (median) | min | max | rays/s (median) | relative to 1M/256 | same bits |\n");
+  std::printf("| cast | ms per body (median) | min | max | rays/s (median) | relative to the first | same bits |\n");
   std::printf("|---|---:|---:|---:|---:|---:|---|\n");
   auto row = [&](const std::string& name, const std::vector<double>& t, const char* bits) {
     const Spread s = spread(t);
     std::printf("| %s | %.1f | %.1f | %.1f | %.3g | %.2f | %s |\n", name.c_str(), s.median, s.min, s.max,
                 double(rays) / (s.median * 1e-3), s.median / base.median, bits);
   };
-  row("compute_view_factors (the engine: 1M, 256 per call)", ms[variants.size()], "reference");
+  row("compute_view_factors (the engine)", ms[variants.size()], "reference");
   for (std::size_t k = 0; k < variants.size(); ++k) row(variants[k].name, ms[k], same[k] ? "yes" : "NO");
   row("write and count only, no cast", ms[variants.size() + 1], "-");
   std::printf("\n%llu rays per body\n", static_cast<unsigned long long>(rays));

@@ -1,14 +1,15 @@
-// Ray casting for view factors (batched rtcOccluded1M streams) and direct visibility (rtcOccluded1).
+// Ray casting for view factors (rtcOccluded1M streams of whole sweeps) and direct visibility (rtcOccluded1).
 #include "engine/visibility/view_factors.hpp"
 
 #include <algorithm>
-#include <array>
 #include <atomic>
 #include <cmath>
 #include <limits>
 #include <numbers>
+#include <span>
 #include <stdexcept>
 #include <string>
+#include <vector>
 
 #include "common/parallel.hpp"
 #include "engine/visibility/hemisphere_rays.hpp"
@@ -18,7 +19,11 @@ namespace uvdose::visibility {
 namespace {
 
 using geometry::Vec3;
-constexpr std::size_t kStream = kHemisphereBatch;  // rays per rtcOccluded1M call
+constexpr std::size_t kStream = kHemisphereBatch;  // rays per rtcOccluded1M call, one vertex's batch
+// The fixed estimator's rays per rtcOccluded1M call: the batches of as many whole vertices as fit.
+// At N = 128 that is 3-4 % faster than a call per vertex, at N = 256-512 1-1.5 % (see the comment
+// on StreamTracer::trace).
+constexpr std::size_t kFixedStream = 1024;
 constexpr float kInf = std::numeric_limits<float>::infinity();
 // How much a partly blocked vertex's error shrinks when its rays double: the fixed estimator's RMS
 // on the body falls as N^-3/4 (docs/performance.md), so 2^-3/4.
@@ -34,21 +39,31 @@ void check_origins(const geometry::Mesh& mesh, std::span<const geometry::Vec3f> 
 struct StreamTracer {
   RTCScene scene;
   RTCIntersectContext context;
-  std::vector<RTCRay> rays = std::vector<RTCRay>(kStream);
-  explicit StreamTracer(RTCScene s, RTCIntersectContextFlags flags) : scene(s) {
+  std::vector<RTCRay> rays;
+  StreamTracer(RTCScene s, RTCIntersectContextFlags flags, std::size_t capacity) : scene(s), rays(capacity) {
     rtcInitIntersectContext(&context);
     context.flags = flags;
   }
+  // rtcOccluded1M streams of whole sweeps (incoherent flag): on the MakeHuman body (N = 128-512, 2
+  // threads) the fastest cast of the hemisphere rays measured, every cast giving the same bits. One
+  // rtcOccluded1 per ray costs 1.45x the pass (the direct rays, one direction each, are the other way
+  // round), 4/8/16 packets 1.1-1.4x (1.4-1.5x formed across vertices), NM packets 1.03-1.2x, the
+  // coherent flag 1.3x, streams of 32-64 rays 1.03-1.08x, flush-to-zero nothing. Streams of 1024
+  // rays over several vertices beat one call per vertex by 3-4 % at N = 128 and 1-1.5 % at 256-512
+  // (noise about 1 %): the fixed estimator casts those, the adaptive one's rounds stay per vertex
+  // (bench/bench_view_factor_casts.cpp, docs/performance.md "Hemisphere rays: streams, packets or
+  // single rays").
   void trace(std::size_t count) { rtcOccluded1M(scene, &context, rays.data(), unsigned(count), sizeof(RTCRay)); }
   bool blocked(std::size_t j) const { return rays[j].tfar == -kInf; }
 };
 
-// Traces the directions [first, last) of one vertex's sequence into `tally`, in batches of kStream.
+// Traces vertices' directions into their tallies: one vertex's rounds, or whole vertices together.
 class VertexSampler {
  public:
   VertexSampler(RTCScene scene, const SobolTable& sobol)
-      : tracer_(scene, RTC_INTERSECT_CONTEXT_FLAG_INCOHERENT), writer_(sobol) {}
+      : tracer_(scene, RTC_INTERSECT_CONTEXT_FLAG_INCOHERENT, kFixedStream), writer_(sobol), dir_z_(kFixedStream) {}
 
+  // The directions [first, last) of one vertex's sequence, one stream per batch of kStream.
   void trace(const HemisphereVertex& vertex, std::uint32_t first, std::uint32_t last, HemisphereTally& tally) {
     for (std::uint32_t i0 = first; i0 < last; i0 += kStream) {
       const std::uint32_t m = std::min<std::uint32_t>(kStream, last - i0);
@@ -58,10 +73,40 @@ class VertexSampler {
     }
   }
 
+  // All `count` directions of each of `vertices` (tallies[g] is vertex g's), their batches packed
+  // into streams of up to kFixedStream rays. Each vertex's outcomes are still counted batch after
+  // batch, and a ray's outcome does not depend on its stream, so the bits are those of trace().
+  void trace_all(std::span<const HemisphereVertex> vertices, std::uint32_t count, std::span<HemisphereTally> tallies) {
+    std::size_t used = 0;
+    segments_.clear();
+    auto flush = [&] {
+      tracer_.trace(used);
+      for (const Segment& s : segments_)
+        count_outcomes(&tracer_.rays[s.offset], &dir_z_[s.offset], s.rays, tallies[s.vertex]);
+      used = 0;
+      segments_.clear();
+    };
+    for (std::size_t g = 0; g < vertices.size(); ++g) {
+      for (std::uint32_t i0 = 0; i0 < count; i0 += kStream) {
+        const std::uint32_t m = std::min<std::uint32_t>(kStream, count - i0);
+        if (used + m > kFixedStream) flush();
+        writer_.write(vertices[g], i0, m, &tracer_.rays[used], &dir_z_[used], tallies[g]);
+        segments_.push_back({g, used, m});
+        used += m;
+      }
+    }
+    if (used) flush();
+  }
+
  private:
+  struct Segment {
+    std::size_t vertex, offset;
+    std::uint32_t rays;
+  };
   StreamTracer tracer_;
   HemisphereRayWriter writer_;
-  std::array<float, kStream> dir_z_{};
+  std::vector<float> dir_z_;
+  std::vector<Segment> segments_;
 };
 
 }  // namespace
@@ -83,6 +128,25 @@ ViewFactors compute_view_factors(RTCScene scene, const geometry::Mesh& mesh, con
   parallel_for(n, threads, 64, [&](std::size_t begin, std::size_t end) {
     VertexSampler sampler(scene, sobol);
     std::uint64_t local_cast = 0;
+    auto store = [&](std::size_t v, const HemisphereTally& tally, const TangentFrame& frame) {
+      const HemisphereEstimate e = estimate_of(tally, frame, split);
+      vf.f_sky[v] = e.f_sky;
+      vf.f_gnd[v] = e.f_gnd;
+      vf.sky_zenith_moment[v] = e.moment;
+      local_cast += tally.cast;
+    };
+    // Vertices with all `count` rays are traced together, as many as fill one stream.
+    const std::size_t group = std::max<std::size_t>(1, kFixedStream / count);
+    std::vector<HemisphereVertex> pending;
+    std::vector<std::size_t> pending_index;
+    std::vector<HemisphereTally> pending_tally;
+    auto trace_pending = [&] {
+      pending_tally.assign(pending.size(), HemisphereTally{});
+      sampler.trace_all(pending, count, pending_tally);
+      for (std::size_t g = 0; g < pending.size(); ++g) store(pending_index[g], pending_tally[g], pending[g].frame);
+      pending.clear();
+      pending_index.clear();
+    };
     for (std::size_t v = begin; v < end; ++v) {
       if (mask && !(*mask)[v]) continue;
       const HemisphereVertex vertex = hemisphere_vertex(mesh, origins, v);
@@ -94,7 +158,9 @@ ViewFactors compute_view_factors(RTCScene scene, const geometry::Mesh& mesh, con
       HemisphereTally tally;
       const auto pilot = std::uint32_t(kAdaptivePilotDirections);
       if (!adaptive || count <= pilot) {
-        sampler.trace(vertex, 0, count, tally);
+        pending.push_back(vertex);
+        pending_index.push_back(v);
+        if (pending.size() == group) trace_pending();
       } else {
         // Rounds of doubling length from a quarter of the pilot; each round's change is the
         // difference between the F_sky estimate of all rays so far and that of the first half (the
@@ -126,13 +192,10 @@ ViewFactors compute_view_factors(RTCScene scene, const geometry::Mesh& mesh, con
           last_change = this_change;
           half = now;
         }
+        store(v, tally, frame);
       }
-      const HemisphereEstimate e = estimate_of(tally, frame, split);
-      vf.f_sky[v] = e.f_sky;
-      vf.f_gnd[v] = e.f_gnd;
-      vf.sky_zenith_moment[v] = e.moment;
-      local_cast += tally.cast;
     }
+    if (!pending.empty()) trace_pending();
     total_cast += local_cast;
   });
   if (rays_cast) *rays_cast = total_cast;
@@ -178,7 +241,7 @@ ViewFactors compute_view_factors_grid(RTCScene scene, const geometry::Mesh& mesh
   vf.f_gnd.assign(n, 0.0f);
   vf.sky_zenith_moment.assign(n, 0.0f);
   parallel_for(n, threads, 64, [&](std::size_t begin, std::size_t end) {
-    StreamTracer tracer(scene, RTC_INTERSECT_CONTEXT_FLAG_INCOHERENT);
+    StreamTracer tracer(scene, RTC_INTERSECT_CONTEXT_FLAG_INCOHERENT, kStream);
     std::vector<double> weight(kStream);
     std::vector<float> dir_z(kStream);
     for (std::size_t v = begin; v < end; ++v) {

@@ -1,11 +1,13 @@
 // View factors and direct visibility against analytic oracles: convex shapes, a pit, a street
 // canyon, sphere and cylinder direct means (fixed and adaptive estimators alike); thread-count
-// independence, the adaptive estimator's determinism and ray budget, and the n.s culling.
+// independence, the mask, the adaptive estimator's determinism and ray budget, and the n.s culling.
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdint>
 #include <limits>
 #include <numbers>
+#include <vector>
 
 #include "engine/sky/sky_model.hpp"
 #include "engine/visibility/embree_scene.hpp"
@@ -211,6 +213,27 @@ TEST(ViewFactors, OneThreadEqualsManyThreads) {
   direct_visibility(scene->get(), both, sun(40, 10), ray_origins(both), 1, nullptr, true, v1);
   direct_visibility(scene->get(), both, sun(40, 10), ray_origins(both), 4, nullptr, true, v4);
   EXPECT_EQ(v1, v4);
+}
+
+// The fixed estimator casts several vertices' rays in one stream: a vertex left out by the mask
+// (here every third) casts nothing and gets 0, and every other vertex keeps its bits.
+TEST(ViewFactors, AMaskedOutVertexCastsNothingAndTheOthersKeepTheirBits) {
+  Mesh both = gt::icosphere(3, 0.5, {0, 0, 1});
+  geometry::append(both, gt::tube(0.2, 0.0, 2.0, 64, 8));
+  auto scene = scene_of({&both});
+  const auto origins = ray_origins(both);
+  std::vector<std::uint8_t> mask(both.vertex_count(), 1);
+  for (std::size_t i = 0; i < mask.size(); i += 3) mask[i] = 0;
+  for (const int n : {128, 300}) {
+    SCOPED_TRACE(n);
+    const auto all = compute_view_factors(scene->get(), both, n, origins, 2);
+    const auto some = compute_view_factors(scene->get(), both, n, origins, 2, &mask);
+    for (std::size_t i = 0; i < mask.size(); ++i) {
+      ASSERT_EQ(some.f_sky[i], mask[i] ? all.f_sky[i] : 0.0f) << "vertex " << i;
+      ASSERT_EQ(some.f_gnd[i], mask[i] ? all.f_gnd[i] : 0.0f) << "vertex " << i;
+      ASSERT_EQ(some.sky_zenith_moment[i], mask[i] ? all.sky_zenith_moment[i] : 0.0f) << "vertex " << i;
+    }
+  }
 }
 
 // The zenith moment by brute force: a midpoint grid of the upper hemisphere (0.25 deg rings, 0.5 deg
