@@ -337,7 +337,10 @@ int main(int argc, char** argv) {
   }
 
   // Rounds over all variants, so that a slow spell of the shared machine hits each alike.
-  std::vector<std::vector<double>> ms(variants.size() + 2);
+  // The adaptive estimator at the same N (its maximum per vertex): its rounds are the engine's own.
+  const SkySampling adaptive{Estimator::adaptive, directions, 0.0};
+  std::uint64_t adaptive_rays = 0;
+  std::vector<std::vector<double>> ms(variants.size() + 3);
   for (int r = 0; r < repetitions; ++r) {
     auto time = [&](std::size_t slot, auto&& pass) {
       const auto t0 = Clock::now();
@@ -350,6 +353,9 @@ int main(int argc, char** argv) {
     });
     for (std::size_t k = 0; k < variants.size(); ++k)
       time(k, [&] { (void)view_factors_by(variants[k], scene->get(), mesh, origins, count, threads); });
+    time(variants.size() + 2, [&] {
+      (void)compute_view_factors(scene->get(), mesh, adaptive, origins, threads, nullptr, HorizonSplit::exact, &adaptive_rays);
+    });
   }
 
   std::uint64_t rays = 0;
@@ -366,6 +372,9 @@ int main(int argc, char** argv) {
   row("compute_view_factors (the engine)", ms[variants.size()], "reference");
   for (std::size_t k = 0; k < variants.size(); ++k) row(variants[k].name, ms[k], same[k] ? "yes" : "NO");
   row("write and count only, no cast", ms[variants.size() + 1], "-");
+  const Spread a = spread(ms[variants.size() + 2]);
+  std::printf("\nThe adaptive estimator (at most %d per vertex, %.0f on average): %.1f ms per body (median; min %.1f, max %.1f)\n",
+              directions, double(adaptive_rays) / double(mesh.vertex_count()), a.median, a.min, a.max);
   std::printf("\n%llu rays per body\n", static_cast<unsigned long long>(rays));
   if (!all_same) std::printf("A variant's view factors differ from compute_view_factors': a bug in that variant.\n");
   return all_same ? 0 : 1;

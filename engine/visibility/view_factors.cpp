@@ -20,9 +20,8 @@ namespace {
 
 using geometry::Vec3;
 constexpr std::size_t kStream = kHemisphereBatch;  // rays per rtcOccluded1M call, one vertex's batch
-// The fixed estimator's rays per rtcOccluded1M call: the batches of as many whole vertices as fit.
-// At N = 128 that is 3-4 % faster than a call per vertex, at N = 256-512 1-1.5 % (see the comment
-// on StreamTracer::trace).
+// Rays per rtcOccluded1M call of the rounds every vertex casts (the fixed estimator's N, the
+// adaptive pilot): the batches of as many whole vertices as fit (see StreamTracer::trace).
 constexpr std::size_t kFixedStream = 1024;
 constexpr float kInf = std::numeric_limits<float>::infinity();
 // How much a partly blocked vertex's error shrinks when its rays double: the fixed estimator's RMS
@@ -49,15 +48,16 @@ struct StreamTracer {
   // rtcOccluded1 per ray costs 1.45x the pass (the direct rays, one direction each, are the other way
   // round), 4/8/16 packets 1.1-1.4x (1.4-1.5x formed across vertices), NM packets 1.03-1.2x, the
   // coherent flag 1.3x, streams of 32-64 rays 1.03-1.08x, flush-to-zero nothing. Streams of 1024
-  // rays over several vertices beat one call per vertex by 3-4 % at N = 128 and 1-1.5 % at 256-512
-  // (noise about 1 %): the fixed estimator casts those, the adaptive one's rounds stay per vertex
-  // (bench/bench_view_factor_casts.cpp, docs/performance.md "Hemisphere rays: streams, packets or
-  // single rays").
+  // rays over several vertices beat one call per vertex by 4-5 % at N = 128 and 1-2 % at 256-512
+  // (noise about 1 %), and the adaptive pilot's 32- and 64-ray rounds cast so are 6-9 % faster: the
+  // rounds every vertex casts go in such streams, the adaptive rounds after the pilot one per vertex
+  // batch (bench/bench_view_factor_casts.cpp, docs/performance.md "Hemisphere rays: streams,
+  // packets or single rays").
   void trace(std::size_t count) { rtcOccluded1M(scene, &context, rays.data(), unsigned(count), sizeof(RTCRay)); }
   bool blocked(std::size_t j) const { return rays[j].tfar == -kInf; }
 };
 
-// Traces vertices' directions into their tallies: one vertex's rounds, or whole vertices together.
+// Traces vertices' directions into their tallies: one vertex's round, or the rounds of several together.
 class VertexSampler {
  public:
   VertexSampler(RTCScene scene, const SobolTable& sobol)
@@ -73,26 +73,41 @@ class VertexSampler {
     }
   }
 
-  // All `count` directions of each of `vertices` (tallies[g] is vertex g's), their batches packed
-  // into streams of up to kFixedStream rays. Each vertex's outcomes are still counted batch after
-  // batch, and a ray's outcome does not depend on its stream, so the bits are those of trace().
-  void trace_all(std::span<const HemisphereVertex> vertices, std::uint32_t count, std::span<HemisphereTally> tallies) {
+  // The rounds [0, ends[0]), [ends[0], ends[1]), ... of each of `vertices`, their batches packed into
+  // streams of up to kFixedStream rays; rounds[g * ends.size() + r] gets vertex g's tally after its
+  // round r. Each vertex's rays are still written and counted batch after batch into one running
+  // sum (the writer's fields and the count's are apart, so a tally after any round is what trace()
+  // would leave), and a ray's outcome does not depend on its stream: the bits are trace()'s.
+  void trace_rounds(std::span<const HemisphereVertex> vertices, std::span<const std::uint32_t> ends,
+                    std::span<HemisphereTally> rounds) {
     std::size_t used = 0;
     segments_.clear();
+    written_.assign(vertices.size(), HemisphereTally{});
+    counted_.assign(vertices.size(), HemisphereTally{});
     auto flush = [&] {
       tracer_.trace(used);
-      for (const Segment& s : segments_)
-        count_outcomes(&tracer_.rays[s.offset], &dir_z_[s.offset], s.rays, tallies[s.vertex]);
+      for (const Segment& s : segments_) {
+        HemisphereTally& c = counted_[s.vertex];
+        count_outcomes(&tracer_.rays[s.offset], &dir_z_[s.offset], s.rays, c);
+        if (!s.round_end) continue;
+        HemisphereTally& t = rounds[s.round];  // the writer's fields, kept when the round was written
+        t.sky = c.sky, t.ground = c.ground, t.sky_z = c.sky_z;
+      }
       used = 0;
       segments_.clear();
     };
     for (std::size_t g = 0; g < vertices.size(); ++g) {
-      for (std::uint32_t i0 = 0; i0 < count; i0 += kStream) {
-        const std::uint32_t m = std::min<std::uint32_t>(kStream, count - i0);
-        if (used + m > kFixedStream) flush();
-        writer_.write(vertices[g], i0, m, &tracer_.rays[used], &dir_z_[used], tallies[g]);
-        segments_.push_back({g, used, m});
-        used += m;
+      std::uint32_t first = 0;
+      for (std::size_t r = 0; r < ends.size(); first = ends[r++]) {
+        for (std::uint32_t i0 = first; i0 < ends[r]; i0 += kStream) {
+          const std::uint32_t m = std::min<std::uint32_t>(kStream, ends[r] - i0);
+          if (used + m > kFixedStream) flush();
+          writer_.write(vertices[g], i0, m, &tracer_.rays[used], &dir_z_[used], written_[g]);
+          const bool round_end = i0 + m == ends[r];
+          segments_.push_back({g, g * ends.size() + r, used, m, round_end});
+          used += m;
+        }
+        rounds[g * ends.size() + r] = written_[g];
       }
     }
     if (used) flush();
@@ -100,13 +115,15 @@ class VertexSampler {
 
  private:
   struct Segment {
-    std::size_t vertex, offset;
+    std::size_t vertex, round, offset;
     std::uint32_t rays;
+    bool round_end;  // the round's last batch: its tally is complete once this is counted
   };
   StreamTracer tracer_;
   HemisphereRayWriter writer_;
   std::vector<float> dir_z_;
   std::vector<Segment> segments_;
+  std::vector<HemisphereTally> written_, counted_;  // per vertex of trace_rounds: the writer's sums, the count's
 };
 
 }  // namespace
@@ -135,15 +152,67 @@ ViewFactors compute_view_factors(RTCScene scene, const geometry::Mesh& mesh, con
       vf.sky_zenith_moment[v] = e.moment;
       local_cast += tally.cast;
     };
-    // Vertices with all `count` rays are traced together, as many as fill one stream.
-    const std::size_t group = std::max<std::size_t>(1, kFixedStream / count);
+    const auto pilot = std::uint32_t(kAdaptivePilotDirections);
+    const bool refines = adaptive && count > pilot;
+    // The rounds every vertex casts (all `count` rays, or the adaptive pilot's three) are traced
+    // for several vertices together, as many as fill one stream.
+    const std::vector<std::uint32_t> ends = refines ? std::vector<std::uint32_t>{pilot / 4, pilot / 2, pilot}
+                                                    : std::vector<std::uint32_t>{count};
+    const std::size_t group = std::max<std::size_t>(1, kFixedStream / ends.back());
+    // Rounds of doubling length from a quarter of the pilot; each round's change is the
+    // difference between the F_sky estimate of all rays so far and that of the first half (the
+    // target is on F_sky; the moment comes from the same rising rays; F_gnd takes what it gets).
+    // One change alone is a poor error estimate (two estimates agree by chance more often than not when they are quantised to
+    // 1/n), so the error is taken as the larger of this change and the last one scaled by the
+    // decay expected over one doubling: a vertex stops only after two changes that agree.
+    // The change is floored by a model of the error itself, share_up sqrt(p (1 - p)) n^-3/4 (a
+    // scrambled net's error at a vertex whose rising rays are a fraction p free), so that a
+    // partly blocked vertex whose estimates agree by chance still refines. The pilot's rounds come
+    // traced already (`pilot_rounds`: the tallies after pilot/4, pilot/2 and pilot rays).
+    auto refine = [&](std::size_t v, const HemisphereVertex& vertex, std::span<const HemisphereTally> pilot_rounds) {
+      const TangentFrame& frame = vertex.frame;
+      HemisphereTally tally;
+      auto round = [&](std::uint32_t first, std::uint32_t last) {
+        if (last <= pilot)
+          tally = pilot_rounds[last == pilot / 4 ? 0 : last == pilot / 2 ? 1 : 2];
+        else
+          sampler.trace(vertex, first, last, tally);
+      };
+      auto change = [&](const HemisphereEstimate& a, const HemisphereEstimate& b) {
+        const double share_up = std::clamp((1.0 + frame.n.z) / 2.0, 0.0, 1.0);
+        const double p = tally.up ? double(tally.sky) / tally.up : 1.0;
+        const double model = share_up * std::sqrt(p * (1 - p)) * std::pow(double(tally.cast), -0.75);
+        return std::max(std::abs(double(a.f_sky) - b.f_sky), model);
+      };
+      round(0, pilot / 4);
+      const HemisphereEstimate quarter = estimate_of(tally, frame, split);
+      round(pilot / 4, pilot / 2);
+      HemisphereEstimate half = estimate_of(tally, frame, split);
+      double last_change = change(half, quarter);
+      for (std::uint32_t done = pilot / 2; done < count;) {
+        const std::uint32_t next = std::min(count, 2 * done);
+        round(done, next);
+        done = next;
+        const HemisphereEstimate now = estimate_of(tally, frame, split);
+        const double this_change = change(now, half);
+        if (done >= pilot && std::max(this_change, kChangeDecayPerDoubling * last_change) <= target) break;
+        last_change = this_change;
+        half = now;
+      }
+      store(v, tally, frame);
+    };
     std::vector<HemisphereVertex> pending;
     std::vector<std::size_t> pending_index;
-    std::vector<HemisphereTally> pending_tally;
+    std::vector<HemisphereTally> rounds;
     auto trace_pending = [&] {
-      pending_tally.assign(pending.size(), HemisphereTally{});
-      sampler.trace_all(pending, count, pending_tally);
-      for (std::size_t g = 0; g < pending.size(); ++g) store(pending_index[g], pending_tally[g], pending[g].frame);
+      rounds.assign(pending.size() * ends.size(), HemisphereTally{});
+      sampler.trace_rounds(pending, ends, rounds);
+      for (std::size_t g = 0; g < pending.size(); ++g) {
+        if (refines)
+          refine(pending_index[g], pending[g], std::span(rounds).subspan(g * ends.size(), ends.size()));
+        else
+          store(pending_index[g], rounds[g], pending[g].frame);
+      }
       pending.clear();
       pending_index.clear();
     };
@@ -154,46 +223,9 @@ ViewFactors compute_view_factors(RTCScene scene, const geometry::Mesh& mesh, con
         vf.f_gnd[v] = 1.0f;
         continue;
       }
-      const TangentFrame& frame = vertex.frame;
-      HemisphereTally tally;
-      const auto pilot = std::uint32_t(kAdaptivePilotDirections);
-      if (!adaptive || count <= pilot) {
-        pending.push_back(vertex);
-        pending_index.push_back(v);
-        if (pending.size() == group) trace_pending();
-      } else {
-        // Rounds of doubling length from a quarter of the pilot; each round's change is the
-        // difference between the F_sky estimate of all rays so far and that of the first half (the
-        // target is on F_sky; the moment comes from the same rising rays; F_gnd takes what it gets).
-        // One change alone is a poor error estimate (two estimates agree by chance more often than not when they are quantised to
-        // 1/n), so the error is taken as the larger of this change and the last one scaled by the
-        // decay expected over one doubling: a vertex stops only after two changes that agree.
-        // The change is floored by a model of the error itself, share_up sqrt(p (1 - p)) n^-3/4 (a
-        // scrambled net's error at a vertex whose rising rays are a fraction p free), so that a
-        // partly blocked vertex whose estimates agree by chance still refines.
-        auto change = [&](const HemisphereEstimate& a, const HemisphereEstimate& b) {
-          const double share_up = std::clamp((1.0 + frame.n.z) / 2.0, 0.0, 1.0);
-          const double p = tally.up ? double(tally.sky) / tally.up : 1.0;
-          const double model = share_up * std::sqrt(p * (1 - p)) * std::pow(double(tally.cast), -0.75);
-          return std::max(std::abs(double(a.f_sky) - b.f_sky), model);
-        };
-        sampler.trace(vertex, 0, pilot / 4, tally);
-        const HemisphereEstimate quarter = estimate_of(tally, frame, split);
-        sampler.trace(vertex, pilot / 4, pilot / 2, tally);
-        HemisphereEstimate half = estimate_of(tally, frame, split);
-        double last_change = change(half, quarter);
-        for (std::uint32_t done = pilot / 2; done < count;) {
-          const std::uint32_t next = std::min(count, 2 * done);
-          sampler.trace(vertex, done, next, tally);
-          done = next;
-          const HemisphereEstimate now = estimate_of(tally, frame, split);
-          const double this_change = change(now, half);
-          if (done >= pilot && std::max(this_change, kChangeDecayPerDoubling * last_change) <= target) break;
-          last_change = this_change;
-          half = now;
-        }
-        store(v, tally, frame);
-      }
+      pending.push_back(vertex);
+      pending_index.push_back(v);
+      if (pending.size() == group) trace_pending();
     }
     if (!pending.empty()) trace_pending();
     total_cast += local_cast;

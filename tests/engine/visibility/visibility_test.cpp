@@ -215,8 +215,8 @@ TEST(ViewFactors, OneThreadEqualsManyThreads) {
   EXPECT_EQ(v1, v4);
 }
 
-// The fixed estimator casts several vertices' rays in one stream: a vertex left out by the mask
-// (here every third) casts nothing and gets 0, and every other vertex keeps its bits.
+// Several vertices' rays share a stream (the fixed estimator's, the adaptive pilot's): a vertex left
+// out by the mask (here every third) casts nothing and gets 0, and every other vertex keeps its bits.
 TEST(ViewFactors, AMaskedOutVertexCastsNothingAndTheOthersKeepTheirBits) {
   Mesh both = gt::icosphere(3, 0.5, {0, 0, 1});
   geometry::append(both, gt::tube(0.2, 0.0, 2.0, 64, 8));
@@ -224,10 +224,11 @@ TEST(ViewFactors, AMaskedOutVertexCastsNothingAndTheOthersKeepTheirBits) {
   const auto origins = ray_origins(both);
   std::vector<std::uint8_t> mask(both.vertex_count(), 1);
   for (std::size_t i = 0; i < mask.size(); i += 3) mask[i] = 0;
-  for (const int n : {128, 300}) {
-    SCOPED_TRACE(n);
-    const auto all = compute_view_factors(scene->get(), both, n, origins, 2);
-    const auto some = compute_view_factors(scene->get(), both, n, origins, 2, &mask);
+  for (const SkySampling sampling : {SkySampling{Estimator::fixed, 128, 0.0}, SkySampling{Estimator::fixed, 300, 0.0},
+                                      SkySampling{Estimator::adaptive, 1024, 0.0}}) {
+    SCOPED_TRACE(sampling.directions);
+    const auto all = compute_view_factors(scene->get(), both, sampling, origins, 2);
+    const auto some = compute_view_factors(scene->get(), both, sampling, origins, 2, &mask);
     for (std::size_t i = 0; i < mask.size(); ++i) {
       ASSERT_EQ(some.f_sky[i], mask[i] ? all.f_sky[i] : 0.0f) << "vertex " << i;
       ASSERT_EQ(some.f_gnd[i], mask[i] ? all.f_gnd[i] : 0.0f) << "vertex " << i;
