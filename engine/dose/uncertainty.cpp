@@ -74,8 +74,11 @@ double cosine_error_pct_at(const UncertaintySettings& s, double zenith_deg) {
 }
 
 double view_factor_sampling_pct(int directions) {
-  // 0.096 % x 128 = 12.3: the measured points fall as 1/N (quasi-random directions), not 1/sqrt(N).
-  return directions > 0 ? 12.3 / directions : 100.0;
+  // The Monte Carlo over view-factor seeds on the MakeHuman body (docs/validation.md) measured
+  // 0.809 % at N = 32 and 0.174 % at N = 256: N^-0.74, a scrambled net's N^-3/4 at vertices partly
+  // blocked, and 11.1 = 0.174 x 256^0.75. The parametric mannequin's 12.3 / N (0.096 % at 128
+  // against 1,024 directions) falls faster and is below it at every N: the larger law is kept.
+  return directions > 0 ? 11.1 * std::pow(double(directions), -0.75) : 100.0;
 }
 
 double body_resolution_pct(std::string_view level) {

@@ -42,7 +42,7 @@ struct UncertaintySettings {
   double diffuse_measured_pct = 5.0;   // a measured diffuse (shadow band or disc) against the truth
   double diffuse_modelled_pct = 20.0;  // a diffuse fraction applied to global-only records
   double albedo_uncertainty = 0.02;    // absolute, on the albedo that models E_r ([sky] albedo_uncertainty)
-  double view_factor_pct = 0.096;      // from view_factor_sampling_pct(N)
+  double view_factor_pct = 0.292;      // from view_factor_sampling_pct(N): N = 128
   double body_resolution_pct = 7.52;   // from body_resolution_pct(level)
   bool operator==(const UncertaintySettings&) const = default;
 };
@@ -53,8 +53,9 @@ Status validate(const UncertaintySettings& settings, const std::string& where);
 
 // The cosine error at a zenith: the table linearly interpolated (flat beyond its ends), or the constant.
 double cosine_error_pct_at(const UncertaintySettings& settings, double zenith_deg);
-// View-factor sampling with N directions: docs/performance.md measured 0.096 % RMS of the zone day
-// doses at N = 128 against N = 1024 (0.201 % at 64, 0.034 % at 256): about 12.3 / N percent.
+// View-factor sampling with N directions, % of a zone's dose (RMS over the lit zones): 11.1 N^-3/4,
+// the MakeHuman body's Monte Carlo over view-factor seeds (0.809 % at N = 32, 0.174 % at 256,
+// docs/validation.md); the parametric mannequin's 12.3 / N (docs/performance.md) lies below it.
 double view_factor_sampling_pct(int directions);
 // Body resolution (docs/performance.md, issue 23's table, lit zones' RMS against full on a clear
 // day): coarse 7.52 %, medium 3.49 %, full 2 % (the bound full is held to). A vertex count takes the

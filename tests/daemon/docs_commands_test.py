@@ -156,8 +156,9 @@ PLANS = {
         "--no-render --sky-model M --out OUT" % STANDING:
             ("run-as", ({"F": JUNE21, "R": "coarse", "M": "brunger_hooper", "OUT": "out-aniso"}, None)),
         "uvdose expose --profile %s --irradiance june21.csv --station config/uvdosed.toml --no-render --cache-dir DIR "
-        "--threads 2 --out june_mc --uncertainty-runs 100" % STANDING:
-            ("skip", "100 Monte Carlo runs of the day: 350 s of CPU in the debug build (measured); the Monte Carlo "
+        "--threads 2 --resolution coarse --out june_mc --uncertainty-runs 100" % STANDING:
+            ("skip", "100 Monte Carlo runs of the day, each re-seeding the view factors: 134 s of CPU on the coarse "
+                     "body in the debug build (measured), more under the sanitizers; the Monte Carlo "
                      "check runs small in the tests of tests/expose/expose_uncertainty_test.cpp"),
     },
 }

@@ -127,8 +127,11 @@ TEST(DoseUncertainty, MeasuredFiguresOfResolutionDirectionsAndBearings) {
   EXPECT_DOUBLE_EQ(body_resolution_pct("9000"), 3.49);
   EXPECT_DOUBLE_EQ(body_resolution_pct("20000"), 2.0);
   EXPECT_DOUBLE_EQ(body_resolution_pct("2000"), 7.52);
-  EXPECT_NEAR(view_factor_sampling_pct(128), 0.096, 0.001);
-  EXPECT_NEAR(view_factor_sampling_pct(256), 0.048, 0.001);
+  // The MakeHuman body's Monte Carlo over view-factor seeds: 0.809 % at 32, 0.174 % at 256.
+  EXPECT_NEAR(view_factor_sampling_pct(32), 0.809, 0.03);
+  EXPECT_NEAR(view_factor_sampling_pct(256), 0.174, 0.002);
+  EXPECT_GT(view_factor_sampling_pct(128), 12.3 / 128);  // never below the parametric body's 1/N law
+  EXPECT_EQ(view_factor_sampling_pct(0), 100.0);
   EXPECT_DOUBLE_EQ(bearing_sampling_pct(16), 0.020);
   EXPECT_DOUBLE_EQ(bearing_sampling_pct(4), 0.040);
   EXPECT_EQ(bearing_sampling_pct(0), 0.0);
