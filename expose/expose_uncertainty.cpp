@@ -9,6 +9,7 @@
 #include <cmath>
 #include <map>
 #include <numbers>
+#include <utility>
 
 #include "drivers/instrument_config.hpp"
 #include "station/daemon_config.hpp"
@@ -34,58 +35,49 @@ Result<dose::UncertaintySettings> uncertainty_settings(const std::string& statio
 }
 
 namespace {
-constexpr dose::UncertaintySource kSampleable[] = {dose::UncertaintySource::calibration, dose::UncertaintySource::cosine,
-                                                   dose::UncertaintySource::split, dose::UncertaintySource::view_factors,
-                                                   dose::UncertaintySource::bearings, dose::UncertaintySource::albedo};
+// Each sampled source and its flag, in budget order: the one table sampled(), names() and the
+// parser read (body resolution is not sampled: no run can draw another mesh's error).
+constexpr std::pair<dose::UncertaintySource, bool MonteCarloSources::*> kSampleable[] = {
+    {dose::UncertaintySource::calibration, &MonteCarloSources::calibration},
+    {dose::UncertaintySource::cosine, &MonteCarloSources::cosine},
+    {dose::UncertaintySource::split, &MonteCarloSources::split},
+    {dose::UncertaintySource::view_factors, &MonteCarloSources::view_factors},
+    {dose::UncertaintySource::bearings, &MonteCarloSources::bearings},
+    {dose::UncertaintySource::albedo, &MonteCarloSources::albedo}};
 }  // namespace
 
 bool MonteCarloSources::sampled(dose::UncertaintySource source) const {
-  switch (source) {
-    case dose::UncertaintySource::calibration: return calibration;
-    case dose::UncertaintySource::cosine: return cosine;
-    case dose::UncertaintySource::split: return split;
-    case dose::UncertaintySource::view_factors: return view_factors;
-    case dose::UncertaintySource::bearings: return bearings;
-    case dose::UncertaintySource::albedo: return albedo;
-    case dose::UncertaintySource::body_resolution: return false;
-  }
+  for (const auto& [s, flag] : kSampleable)
+    if (s == source) return this->*flag;
   return false;
 }
 
 std::vector<std::string> MonteCarloSources::names() const {
   std::vector<std::string> out;
-  for (auto source : kSampleable)
-    if (sampled(source)) out.emplace_back(dose::to_string(source));
+  for (const auto& [source, flag] : kSampleable)
+    if (this->*flag) out.emplace_back(dose::to_string(source));
   return out;
 }
 
 std::vector<std::string> monte_carlo_source_names() { return MonteCarloSources{}.names(); }
 
 Result<MonteCarloSources> parse_monte_carlo_sources(const std::vector<std::string>& names) {
-  MonteCarloSources none{false, false, false, false, false, false};
+  MonteCarloSources chosen{false, false, false, false, false, false};
   if (names.empty()) return make_error("--uncertainty-sources: no source named (give all or some of " +
                                        fmt::format("{}", fmt::join(monte_carlo_source_names(), ", ")) + ")");
   for (const std::string& name : names) {
     if (name == "all") return MonteCarloSources{};
     bool known = false;
-    for (auto source : kSampleable) {
-      if (name != dose::to_string(source)) continue;
-      known = true;
-      switch (source) {
-        case dose::UncertaintySource::calibration: none.calibration = true; break;
-        case dose::UncertaintySource::cosine: none.cosine = true; break;
-        case dose::UncertaintySource::split: none.split = true; break;
-        case dose::UncertaintySource::view_factors: none.view_factors = true; break;
-        case dose::UncertaintySource::bearings: none.bearings = true; break;
-        case dose::UncertaintySource::albedo: none.albedo = true; break;
-        case dose::UncertaintySource::body_resolution: break;
+    for (const auto& [source, flag] : kSampleable)
+      if (name == dose::to_string(source)) {
+        chosen.*flag = true;
+        known = true;
       }
-    }
     if (!known)
       return make_error(fmt::format("--uncertainty-sources: '{}' is not a sampled source (all, {})", name,
                                     fmt::join(monte_carlo_source_names(), ", ")));
   }
-  return none;
+  return chosen;
 }
 
 dose::ZoneUncertainty sampled_sources_only(const dose::ZoneUncertainty& u, const MonteCarloSources& sources) {
@@ -178,7 +170,7 @@ Result<std::vector<MonteCarloZone>> run_uncertainty_monte_carlo(const std::vecto
       if (p.albedo) p.albedo = std::clamp(*p.albedo + albedo_offset, 0.0, 1.0);
     exposure::ExposureOptions o = options;
     o.report_increments = false;
-    o.bearing_seed = sources.bearings ? seed * 1000003ull + static_cast<std::uint64_t>(run) + 1 : 0;
+    o.bearing_seed = sources.bearings ? seed * 1000003ull + static_cast<std::uint64_t>(run) + 1 : options.bearing_seed;
     exposure::BodyProvider run_bodies = cached;
     if (sources.view_factors) {
       // This run's own draw of every body's view-factor directions (bodies freed when the run ends).

@@ -22,10 +22,15 @@ namespace {
 
 const render::Rgb8 kWhite{255, 255, 255}, kBlack{0, 0, 0};
 
+// A profile's heading, over its bars or its line without them.
+std::string profile_title(const daemon::ProfileSnapshot& p) {
+  return "Today's dose: " + p.name + (p.outdoors ? " (outdoors now)" : "");
+}
+
 // A profile without any dose since its local midnight: its title and why there are no bars.
 render::Image no_dose_yet(const daemon::ProfileSnapshot& p) {
   render::Image block(kSnapshotWidthPx, kSnapshotNoDoseHeightPx, kWhite);
-  render::draw_text(block, 20, 14, "Today's dose: " + p.name + (p.outdoors ? " (outdoors now)" : ""), kBlack, 3);
+  render::draw_text(block, 20, 14, profile_title(p), kBlack, 3);
   render::draw_text(block, 20, 14 + render::text_height_px(3) + 10,
                     p.local_day + ": no UV dose on any zone since local midnight", kBlack, 2);
   return block;
@@ -75,7 +80,7 @@ Result<std::string> render_snapshot_png(const daemon::Snapshot& s, const std::ve
     if (zones.size() > kSnapshotZonesPerProfile) zones.resize(kSnapshotZonesPerProfile);
     render::HorizontalBarChart chart;
     chart.width_px = kSnapshotWidthPx;
-    chart.title = "Today's dose: " + p.name + (p.outdoors ? " (outdoors now)" : "");
+    chart.title = profile_title(p);
     chart.subtitle = fmt::format("{}, the {} most exposed zones. 1 SED = 100 J/m2, 1 MED = {:g} J/m2 (skin type {})",
                                  p.local_day, zones.size(), p.med_jm2, p.skin_type);
     chart.axis_name = "dose since local midnight, SED (erythemally weighted)";
