@@ -143,6 +143,7 @@ int main(int argc, char** argv) {
       visibility::ViewFactors adaptive;
       std::uint64_t cast = 0;
       visibility::SkySampling sampling;
+      sampling.estimator = visibility::Estimator::adaptive;
       sampling.directions = n;
       const double ta = best_time(repeats, [&] {
         adaptive = visibility::compute_view_factors(scene->get(), mesh, sampling, origins, threads, nullptr,
@@ -152,6 +153,22 @@ int main(int argc, char** argv) {
       std::printf("| %d | adaptive, target %.4f, at most %d | %.0f | %.3f | %.4f | %.4f | %.4f | %.4f |\n", n,
                   visibility::effective_target_error(sampling), n, double(cast) / mesh.vertex_count(), ta, ea.rms_sky,
                   ea.max_sky, ea.rms_gnd, ea.max_gnd);
+    }
+    // The ground side on a prefix of N/2, N/4, N/8 directions (SkySampling::ground_directions): F_sky
+    // is the fixed estimator's to the bit, F_gnd that of the prefix.
+    for (int share = 2; n >= 128 && share <= 8; share *= 2) {
+      visibility::ViewFactors split;
+      std::uint64_t cast = 0;
+      visibility::SkySampling sampling;
+      sampling.directions = n;
+      sampling.ground_directions = n / share;
+      const double tsp = best_time(repeats, [&] {
+        split = visibility::compute_view_factors(scene->get(), mesh, sampling, origins, threads, nullptr,
+                                                 visibility::HorizonSplit::exact, &cast);
+      });
+      const Errors es = errors(split, ref);
+      std::printf("| %d | fixed, ground side %d | %.0f | %.3f | %.4f | %.4f | %.4f | %.4f |\n", n, n / share,
+                  double(cast) / mesh.vertex_count(), tsp, es.rms_sky, es.max_sky, es.rms_gnd, es.max_gnd);
     }
     if (adaptive_only) {
       std::fflush(stdout);

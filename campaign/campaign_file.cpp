@@ -93,6 +93,7 @@ EngineSettings read_engine(std::optional<TomlReader> r, const fs::path& base) {
   b.height_m = r->number("height_m", b.height_m, 0.5, 2.5);
   b.build = r->number("build", b.build, 0.6, 1.6);
   b.visibility.directions = static_cast<int>(r->integer("directions", b.visibility.directions, 8, 65536));
+  e.ground_directions = static_cast<int>(r->integer("ground_directions", 0, 0, 65536));
   b.visibility.threads = static_cast<int>(r->integer("threads", 1, 0, 1024));
   b.visibility.cache_dir = resolve_path(base, r->string("cache_dir", ""));
   e.mu_min = r->number("mu_min", e.mu_min, 0.001, 0.5);

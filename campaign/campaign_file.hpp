@@ -42,6 +42,9 @@ struct EngineSettings {
   double direct_table_step_deg = 0.5;
   sky::SkyModel sky_model = sky::SkyModel::isotropic;  // as `uvdose expose --sky-model`
   std::vector<std::string> zones;  // empty: all
+  // The view factors' ground side (visibility::SkySampling::ground_directions); 0: from the largest
+  // albedo a shard stands on (visibility::ground_directions_for).
+  int ground_directions = 0;
 };
 
 struct SlurmSettings {

@@ -35,6 +35,7 @@ std::string shard_settings_text(const Campaign& c, const StationSource& s) {
   // Only when given, so that the shards of campaigns planned before the key keep their hashes.
   if (!s.profile_time_zone.empty()) j["profile_time_zone"] = s.profile_time_zone;
   if (c.engine.sky_model != sky::SkyModel::isotropic) j["sky_model"] = std::string(sky::to_string(c.engine.sky_model));
+  if (c.engine.ground_directions > 0) j["ground_directions"] = c.engine.ground_directions;
   return j.dump();
 }
 

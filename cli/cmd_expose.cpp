@@ -32,6 +32,7 @@ struct ExposeCommand {
   double scale_max_jm2 = 0;
   bool no_render = false;
   std::vector<std::string> uncertainty_sources{"all"};  // the Monte Carlo's sampled sources, by name
+  int ground_directions = 0;  // 0: visibility::ground_directions_for(directions, the largest albedo)
 };
 
 int run(ExposeCommand& cmd) {
@@ -61,8 +62,9 @@ int run(ExposeCommand& cmd) {
   }
   cmd.job.progress = !cmd.no_progress && isatty(STDERR_FILENO);
   cmd.mannequin.resolution = cmd.resolution.empty() ? std::string(geometry::default_resolution(cmd.mannequin.body)) : cmd.resolution;
-  // The budget's model figures follow the body actually built (docs/validation.md).
-  cmd.job.follow_body(cmd.mannequin.resolution, cmd.mannequin.visibility.directions);
+  // The ground side's directions from the largest albedo the run stands on; the budget's model
+  // figures follow the body actually built (docs/validation.md).
+  cmd.mannequin = body_for_run(cmd.job, cmd.mannequin, cmd.ground_directions);
   auto provider = exposure::mannequin_body_provider(cmd.mannequin);
   if (!provider) {
     std::cerr << "uvdose expose: " << provider.message() << "\n";
@@ -148,6 +150,10 @@ void register_expose(CLI::App& app, Runner& run_command) {
   sub->add_option("--resolution", cmd->resolution,
                   "body resolution (makehuman: full (default), medium, coarse or a count; parametric: standard (default), coarse .. fine)");
   add_sampling_options(sub, cmd->mannequin.visibility);
+  sub->add_option("--ground-directions", cmd->ground_directions,
+                  "directions of a vertex's sequence the ground side takes (default 0: from the largest albedo, "
+                  "1/8 of --directions on grass, all on snow; docs/performance.md)")
+      ->check(finite_in(0, 1 << 20));
   sub->add_option("--threads", cmd->mannequin.visibility.threads, "threads (0: all)")->check(finite_in(0, 4096));
   sub->add_option("--direct-table-step", cmd->job.direct_table_step_deg,
                   "sun-zenith step (deg) of the direct-beam tables of random and sun-relative bearings; 0: rays every minute")

@@ -24,6 +24,7 @@
 #include "common/time.hpp"
 #include "common/units.hpp"
 #include "engine/profile/profile.hpp"
+#include "engine/visibility/sky_sampling.hpp"
 #include "engine/pipeline/minute_budget.hpp"
 #include "engine/pipeline/minute_pipeline.hpp"
 
@@ -484,6 +485,19 @@ int run_expose(const ExposeOptions& opt, const ExposeDependencies& deps, std::os
       << "dose_state.bin" << (report ? ", monthly_zone_doses.csv/.json, yearly_zone_doses.csv/.json, monthly_doses.png" : "")
       << "\n" << renders << "\n";
   return 0;
+}
+
+exposure::MannequinBodySettings body_for_run(ExposeOptions& options, exposure::MannequinBodySettings body,
+                                             int requested_ground_directions) {
+  profile::ProfileClock any_zone;  // UTC, so that timezone = "station" loads without the station
+  any_zone.override_zone = "UTC";
+  auto prof = profile::load_profile(options.profile_path, any_zone);
+  const double albedo = prof ? profile::largest_albedo(*prof, options.albedo) : options.albedo;
+  auto& vo = body.visibility;
+  vo.ground_directions =
+      requested_ground_directions > 0 ? requested_ground_directions : visibility::ground_directions_for(vo.directions, albedo);
+  options.follow_body(body.resolution, vo.directions, vo.ground_directions, albedo);
+  return body;
 }
 
 }  // namespace uvdose::cli

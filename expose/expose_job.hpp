@@ -11,6 +11,7 @@
 
 #include "common/result.hpp"
 #include "archive/archive_merge.hpp"
+#include "engine/exposure/mannequin_provider.hpp"
 #include "engine/dose/accumulator.hpp"
 #include "engine/dose/uncertainty.hpp"
 #include "engine/exposure/profile_exposure.hpp"
@@ -58,9 +59,10 @@ struct ExposeOptions {
   MonteCarloSources uncertainty_sources{};
   // The budget's model figures of the body a run builds: its resolution's error and its view
   // factors' sampling error (`uvdose expose` and a campaign's shards alike).
-  void follow_body(const std::string& resolution, int directions) {
+  // `ground_directions` and `albedo`: the ground side's directions and the albedo that sized them.
+  void follow_body(const std::string& resolution, int directions, int ground_directions, double albedo) {
     uncertainty.body_resolution_pct = dose::body_resolution_pct(resolution);
-    uncertainty.view_factor_pct = dose::view_factor_sampling_pct(directions);
+    uncertainty.view_factor_pct = dose::view_factor_sampling_pct(directions, ground_directions, albedo);
   }
 };
 
@@ -83,5 +85,12 @@ struct ExposeDependencies {
 // on `out`. Every period (day, month, year, total) carries its ambient dose (horizontal global over
 // the profile's outdoor minutes and over all minutes) and every zone its exposure ratio. Returns the process exit code (0 on success; errors on `err` name file and line).
 int run_expose(const ExposeOptions& options, const ExposeDependencies& deps, std::ostream& out, std::ostream& err);
+
+// The body settings a run builds with, its view factors' ground side sized by the largest albedo
+// it stands on (the station's `albedo`, or a period's of its profile; a profile that does not load
+// is left to run_expose to report): `requested_ground_directions` > 0 is taken as given. Sets the
+// budget's body figures (follow_body) to match. `uvdose expose` and a campaign's shards alike.
+exposure::MannequinBodySettings body_for_run(ExposeOptions& options, exposure::MannequinBodySettings body,
+                                             int requested_ground_directions);
 
 }  // namespace uvdose::cli

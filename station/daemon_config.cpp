@@ -15,6 +15,7 @@
 
 #include "common/toml_reader.hpp"
 #include "common/units.hpp"
+#include "engine/visibility/sky_sampling.hpp"
 #include "engine/geometry/body_zones.hpp"
 #include "engine/geometry/mannequin.hpp"
 #include "drivers/sim/uv_model.hpp"
@@ -72,6 +73,7 @@ void parse_engine(TomlReader r, EngineSettings& s, const std::string& file) {
   s.height_m = r.number("height_m", s.height_m, 1.0, 2.3);
   s.build = r.number("build", s.build, 0.6, 1.6);
   s.directions = static_cast<int>(r.integer("directions", s.directions, 4, 65536));
+  s.ground_directions = static_cast<int>(r.integer("ground_directions", s.ground_directions, 0, 65536));
   s.threads = static_cast<int>(r.integer("threads", s.threads, 0, 256));
   s.cache_dir = resolve(file, r.string("cache_dir", ""));
   s.direct_table_step_deg = r.number("direct_table_step_deg", s.direct_table_step_deg, 0.0, 10.0);
@@ -178,6 +180,8 @@ std::vector<std::string> keep_restart_keys(const DaemonConfig& running, DaemonCo
   keep("[engine] height_m", [](auto& c) -> auto& { return c.engine.height_m; });
   keep("[engine] build", [](auto& c) -> auto& { return c.engine.build; });
   keep("[engine] directions", [](auto& c) -> auto& { return c.engine.directions; });
+  // The written key, or a change of albedo that resizes the ground side (the body is built once).
+  keep("[engine] ground_directions (or the albedo that sizes it)", [](auto& c) -> auto& { return c.engine.ground_directions_used; });
   keep("[engine] threads", [](auto& c) -> auto& { return c.engine.threads; });
   keep("[engine] cache_dir", [](auto& c) -> auto& { return c.engine.cache_dir; });
   keep("[storage] database", [](auto& c) -> auto& { return c.storage.database; });
@@ -258,6 +262,14 @@ Result<DaemonConfig> parse_daemon_config(const toml::table& root, const std::str
       c.profiles.push_back(std::move(p));
       r.finish();
     }
+
+    // The ground side's directions, once the albedos (the station's and the periods') are known.
+    double largest_albedo = c.sky.albedo;
+    for (const auto& p : c.profiles) largest_albedo = profile::largest_albedo(p.profile, largest_albedo);
+    c.engine.ground_directions_used = c.engine.ground_directions > 0
+                                          ? c.engine.ground_directions
+                                          : visibility::ground_directions_for(c.engine.directions, largest_albedo);
+    c.engine.ground_albedo = largest_albedo;
 
     for (TomlReader& r : doc.tables("webhook")) {
       alerts::WebhookTarget w;
@@ -347,6 +359,7 @@ exposure::MannequinBodySettings body_settings(const DaemonConfig& config) {
   body.height_m = config.engine.height_m;
   body.build = config.engine.build;
   body.visibility.directions = config.engine.directions;
+  body.visibility.ground_directions = config.engine.ground_directions_used;
   body.visibility.threads = config.engine.threads;
   body.visibility.cache_dir = config.engine.cache_dir.empty()
                                   ? (std::filesystem::path(config.storage.database).parent_path() / "cache").string()
@@ -373,7 +386,8 @@ dose::UncertaintySettings budget_settings(const DaemonConfig& config) {
   apply_instrument_uncertainty(config.instruments, s);
   s.albedo_uncertainty = config.sky.albedo_uncertainty;
   s.body_resolution_pct = dose::body_resolution_pct(config.engine.resolution);
-  s.view_factor_pct = dose::view_factor_sampling_pct(config.engine.directions);
+  s.view_factor_pct = dose::view_factor_sampling_pct(config.engine.directions, config.engine.ground_directions_used,
+                                                     config.engine.ground_albedo);
   return s;
 }
 

@@ -50,6 +50,12 @@ struct EngineSettings {
   double height_m = 1.75;             // parametric only
   double build = 1.0;                 // parametric only
   int directions = 256;
+  // The view factors' ground side (visibility::SkySampling::ground_directions) as written: 0 (the
+  // default) from the largest albedo of [sky] and the profiles' periods. `ground_directions_used`
+  // is what the body is built with (the written value, or the one the albedo gives).
+  int ground_directions = 0;
+  int ground_directions_used = 0;
+  double ground_albedo = 0.03;  // the albedo that sized it (the budget's view-factor term)
   int threads = 0;
   std::string cache_dir;  // view-factor cache; empty: <database dir>/cache
   // Sun-zenith step of the direct-beam tables (0: K direct ray casts every minute).

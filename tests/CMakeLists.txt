@@ -127,6 +127,7 @@ uvdose_gtest(engine_tests LIBS uvdose_engine assimp::assimp SOURCES
   engine/visibility/occluders_test.cpp
   engine/visibility/groove_oracle_test.cpp
   engine/visibility/hemisphere_rays_test.cpp
+  engine/visibility/ground_directions_test.cpp
   engine/geometry/mesh_io_test.cpp
   engine/geometry/mesh_ops_test.cpp
   engine/geometry/mannequin_test.cpp

@@ -6,6 +6,8 @@
 #include <cmath>
 #include <sstream>
 
+#include "engine/visibility/sky_sampling.hpp"
+
 namespace uvdose::dose {
 
 std::string_view to_string(UncertaintySource source) {
@@ -79,6 +81,17 @@ double view_factor_sampling_pct(int directions) {
   // blocked, and 11.1 = 0.174 x 256^0.75. The parametric mannequin's 12.3 / N (0.096 % at 128
   // against 1,024 directions) falls faster and is below it at every N: the larger law is kept.
   return directions > 0 ? 11.1 * std::pow(double(directions), -0.75) : 100.0;
+}
+
+double view_factor_sampling_pct(int directions, int ground_directions, double albedo) {
+  if (directions <= 0) return 100.0;
+  const int ground = ground_directions > 0 ? std::min(ground_directions, directions) : directions;
+  // The measured law holds with both sides at N; a ground side of M < N adds its extra variance,
+  // weighted by the reflected term's size against the diffuse one's (albedo / f, f the dose-weighted
+  // diffuse fraction of visibility::ground_directions_for).
+  const double weight = std::max(albedo, 0.0) / visibility::kDoseWeightedDiffuseFraction;
+  const double extra = weight * weight * (std::pow(double(ground), -1.5) - std::pow(double(directions), -1.5));
+  return 11.1 * std::sqrt(std::pow(double(directions), -1.5) + extra);
 }
 
 double body_resolution_pct(std::string_view level) {

@@ -57,6 +57,10 @@ double cosine_error_pct_at(const UncertaintySettings& settings, double zenith_de
 // the MakeHuman body's Monte Carlo over view-factor seeds (0.809 % at N = 32, 0.174 % at 256,
 // docs/validation.md); the parametric mannequin's 12.3 / N (docs/performance.md) lies below it.
 double view_factor_sampling_pct(int directions);
+// The same with the ground side on `ground_directions` of them (visibility::SkySampling::
+// ground_directions; 0: all) on ground of erythemal albedo `albedo`: the ground's extra variance
+// weighted by the reflected term against the diffuse one.
+double view_factor_sampling_pct(int directions, int ground_directions, double albedo);
 // Body resolution (docs/performance.md, issue 23's table, lit zones' RMS against full on a clear
 // day): coarse 7.52 %, medium 3.49 %, full 2 % (the bound full is held to). A vertex count takes the
 // level it does not exceed. Unknown names: the coarse figure (the conservative one).

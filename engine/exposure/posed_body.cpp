@@ -89,7 +89,8 @@ class EmbreePosedBody final : public PosedBody {
     std::vector<const Mesh*> occ;
     for (const Mesh& m : body_occluders) occ.push_back(&m);
     for (const Mesh& m : st.world_occluders_in_body_frame) occ.push_back(&m);
-    const visibility::SkySampling sampling{options.estimator, options.directions, options.target_error, options.view_factor_seed};
+    const visibility::SkySampling sampling{options.estimator, options.directions, options.target_error, options.view_factor_seed,
+                                           options.ground_directions};
     const auto key = visibility::view_factor_key(body, occ, sampling);
     if (!options.cache_dir.empty()) {
       if (auto cached = visibility::load_cached_view_factors(options.cache_dir, key, body.vertex_count())) {

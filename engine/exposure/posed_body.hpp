@@ -39,6 +39,9 @@ struct VisibilityOptions {
   // visibility::SkySampling::scramble_seed: 0 the directions as always; another value one more
   // independent draw of them (the uncertainty Monte Carlo's re-seeded bodies).
   std::uint64_t view_factor_seed = 0;
+  // visibility::SkySampling::ground_directions: 0 (or >= directions) all of them; the callers that
+  // know the scene's albedo take visibility::ground_directions_for(directions, albedo).
+  int ground_directions = 0;
   int threads = 0;             // 0: all hardware threads; 1 must work
   std::string cache_dir;       // empty: no on-disk cache of view factors
   // With world-fixed occluders (parasol, wall, mesh) the body's bearing is rounded to this step:

@@ -33,6 +33,12 @@ std::string_view to_string(OrientationMode mode) {
   return "random";
 }
 
+double largest_albedo(const Profile& profile, double station_albedo) {
+  double largest = station_albedo;
+  for (const Period& p : profile.periods) largest = std::max(largest, p.albedo.value_or(station_albedo));
+  return largest;
+}
+
 bool zone_matches(std::string_view pattern, std::string_view zone) {
   if (!pattern.empty() && pattern.back() == '*') return zone.starts_with(pattern.substr(0, pattern.size() - 1));
   return pattern == zone;

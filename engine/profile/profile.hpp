@@ -130,5 +130,8 @@ double clothing_transmission(const Clothing& clothing);
 
 // True when `pattern` ("nose", "forearm*") names `zone`.
 bool zone_matches(std::string_view pattern, std::string_view zone);
+// The largest ground albedo the profile's periods stand on, `station_albedo` where none says
+// (what sizes the view factors' ground side: visibility::ground_directions_for).
+double largest_albedo(const Profile& profile, double station_albedo);
 
 }  // namespace uvdose::profile

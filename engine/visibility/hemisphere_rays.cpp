@@ -35,7 +35,10 @@ RayStart ray_start(const geometry::Mesh& mesh, std::span<const geometry::Vec3f> 
 }
 
 float ground_distance(double height_m, const Vec3& d) {
-  return d.z < 0 ? float(height_m / -d.z) : std::numeric_limits<float>::infinity();
+  // The division is done for every ray and kept by a select: half the rays descend, at random, and
+  // a branch on it is mispredicted half the time.
+  const float down = float(height_m / -d.z);
+  return d.z < 0 ? down : std::numeric_limits<float>::infinity();
 }
 
 HemisphereEstimate estimate_of(const HemisphereTally& t, const TangentFrame& frame, HorizonSplit split) {
@@ -72,48 +75,56 @@ HemisphereVertex hemisphere_vertex(const geometry::Mesh& mesh, std::span<const g
   return {ray_start(mesh, origins, v), TangentFrame(Vec3(mesh.normals[v])), seed0, seed1};
 }
 
-SobolTable::SobolTable(std::uint32_t count) : dim0(count), dim1(count) {
-  for (std::uint32_t i = 0; i < count; ++i) dim0[i] = reverse_bits(i), dim1[i] = sobol_dimension1(i);
+SobolTable::SobolTable(std::uint32_t count) : reversed0(count), reversed1(count) {
+  for (std::uint32_t i = 0; i < count; ++i) reversed0[i] = i, reversed1[i] = reverse_bits(sobol_dimension1(i));
 }
 
-void HemisphereRayWriter::write(const HemisphereVertex& vertex, std::uint32_t first, std::uint32_t m, RTCRay* rays,
-                                float* dir_z, HemisphereTally& tally) {
+std::uint32_t HemisphereRayWriter::write(const HemisphereVertex& vertex, std::uint32_t first, std::uint32_t m,
+                                         RTCRay* rays, float* dir_z, HemisphereTally& tally, std::uint32_t ground_end) {
   // A counting sort by sweep cell; only counts are kept, so the order changes no count (and the
   // sums are taken in a fixed order: up_z in sequence order, sky_z in sweep order).
   std::fill(cell_count_.begin(), cell_count_.end(), 0u);
+  const TangentFrame& frame = vertex.frame;
+  std::uint32_t kept = 0;
   for (std::uint32_t j = 0; j < m; ++j) {
     const std::uint32_t i = first + j;
     float x, y, z;
-    concentric_cosine_direction(to_unit_float(owen_scramble(sobol_.dim0[i], vertex.seed0)),
-                                to_unit_float(owen_scramble(sobol_.dim1[i], vertex.seed1)), x, y, z);
-    local_[j] = {x, y, z};
+    concentric_cosine_direction(to_unit_float(owen_scramble_reversed(sobol_.reversed0[i], vertex.seed0)),
+                                to_unit_float(owen_scramble_reversed(sobol_.reversed1[i], vertex.seed1)), x, y, z);
+    // The frame's tangent is horizontal (t.z = 0), so this is float(to_world(x, y, z).z) to the
+    // bit: the side below is the one the tally counts. Written always, kept or not by the count
+    // (no branch on a coin toss).
+    const bool keep = i < ground_end || float(frame.b.z * y + frame.n.z * z) >= 0;
+    local_[kept] = {x, y, z};
     const int cx = std::clamp(int((x + 1.0f) * (kSweep / 2.0f)), 0, kSweep - 1);
     const int cy = std::clamp(int((y + 1.0f) * (kSweep / 2.0f)), 0, kSweep - 1);
-    cell_[j] = std::uint16_t(cy * kSweep + (cy % 2 ? kSweep - 1 - cx : cx));
-    ++cell_count_[cell_[j]];
+    cell_[kept] = std::uint16_t(cy * kSweep + (cy % 2 ? kSweep - 1 - cx : cx));
+    cell_count_[cell_[kept]] += keep;
+    kept += keep;
   }
   std::uint32_t start = 0;
   for (auto& c : cell_count_) start += std::exchange(c, start);
-  for (std::uint32_t j = 0; j < m; ++j) {
+  for (std::uint32_t j = 0; j < kept; ++j) {
     const std::uint32_t k = cell_count_[cell_[j]]++;
-    const Vec3 d = vertex.frame.to_world(local_[j][0], local_[j][1], local_[j][2]);
+    const Vec3 d = frame.to_world(local_[j][0], local_[j][1], local_[j][2]);
     set_occlusion_ray(rays[k], vertex.start.at, d, ground_distance(vertex.start.height_m, d));
     dir_z[k] = float(d.z);
-    tally.up += dir_z[k] >= 0;
-    if (dir_z[k] >= 0) tally.up_z += dir_z[k];
+    const bool up = dir_z[k] >= 0;
+    tally.up += up;
+    tally.up_z += up ? double(dir_z[k]) : 0.0;  // + 0.0 leaves a sum >= +0 as it is
   }
-  tally.cast += m;
+  tally.cast += kept;
+  return kept;
 }
 
 void count_outcomes(const RTCRay* rays, const float* dir_z, std::uint32_t m, HemisphereTally& tally) {
+  // Selects, not branches (an outcome is a coin toss at a partly blocked vertex); + 0.0 leaves a
+  // sum >= +0 as it is, so the bits are those of skipping.
   for (std::uint32_t j = 0; j < m; ++j) {
-    if (rays[j].tfar == -std::numeric_limits<float>::infinity()) continue;
-    if (dir_z[j] < 0) {
-      ++tally.ground;
-    } else {
-      ++tally.sky;
-      tally.sky_z += dir_z[j];
-    }
+    const bool free = rays[j].tfar != -std::numeric_limits<float>::infinity(), up = dir_z[j] >= 0;
+    tally.ground += free && !up;
+    tally.sky += free && up;
+    tally.sky_z += free && up ? double(dir_z[j]) : 0.0;
   }
 }
 

@@ -58,10 +58,11 @@ struct HemisphereVertex {
 HemisphereVertex hemisphere_vertex(const geometry::Mesh& mesh, std::span<const geometry::Vec3f> origins, std::size_t v,
                                    std::uint32_t salt = 0);
 
-// The two Sobol coordinates of the indices [0, count), shared by all vertices (each scrambles them
+// The two Sobol coordinates of the indices [0, count), bit-reversed as the Owen scramble takes them
+// (the first dimension's reversed is the index itself), shared by all vertices (each scrambles them
 // with its own seeds): building them per ray was a third of the time of a view-factor pass.
 struct SobolTable {
-  std::vector<std::uint32_t> dim0, dim1;
+  std::vector<std::uint32_t> reversed0, reversed1;
   explicit SobolTable(std::uint32_t count);
 };
 
@@ -71,11 +72,14 @@ class HemisphereRayWriter {
   explicit HemisphereRayWriter(const SobolTable& sobol) : sobol_(sobol) {}
 
   // The directions [first, first + m) of the vertex's sequence (m <= kHemisphereBatch) as rays
-  // rays[0, m), in the order of a serpentine sweep over the disk (not in sequence order, which jumps
+  // rays[0, w), in the order of a serpentine sweep over the disk (not in sequence order, which jumps
   // across the hemisphere: neighbouring rays then visit the same BVH nodes), their world z in
-  // dir_z[0, m); counts the rising ones into `tally` (cast, up, up_z).
-  void write(const HemisphereVertex& vertex, std::uint32_t first, std::uint32_t m, RTCRay* rays, float* dir_z,
-             HemisphereTally& tally);
+  // dir_z[0, w); counts the written ones into `tally` (cast, up, up_z) and returns w. A descending
+  // direction of index >= `ground_end` is left out (SkySampling::ground_directions: the ground side
+  // takes only a prefix of the sequence); the rays written are those, and in the order, that an
+  // unlimited ground would write, less the ones left out.
+  std::uint32_t write(const HemisphereVertex& vertex, std::uint32_t first, std::uint32_t m, RTCRay* rays, float* dir_z,
+                      HemisphereTally& tally, std::uint32_t ground_end = UINT32_MAX);
 
  private:
   const SobolTable& sobol_;

@@ -40,9 +40,10 @@ constexpr std::uint32_t hash32(std::uint32_t x) {  // lowbias32 (C. Wellons)
   return x;
 }
 
-// Owen scramble of a 32-bit fixed-point coordinate (Burley 2020, after Laine and Karras).
-constexpr std::uint32_t owen_scramble(std::uint32_t x, std::uint32_t seed) {
-  x = reverse_bits(x);
+// Owen scramble of a 32-bit fixed-point coordinate given bit-reversed (Burley 2020, after Laine and
+// Karras): the scramble works on the reversed bits, so a table of reversed coordinates saves a
+// reversal per coordinate (owen_scramble(x, seed) == owen_scramble_reversed(reverse_bits(x), seed)).
+constexpr std::uint32_t owen_scramble_reversed(std::uint32_t x, std::uint32_t seed) {
   x += seed;
   x ^= x * 0x6c50b47cu;
   x ^= x * 0xb82f1e52u;
@@ -50,23 +51,23 @@ constexpr std::uint32_t owen_scramble(std::uint32_t x, std::uint32_t seed) {
   x ^= x * 0x8d22f6e6u;
   return reverse_bits(x);
 }
+constexpr std::uint32_t owen_scramble(std::uint32_t x, std::uint32_t seed) {
+  return owen_scramble_reversed(reverse_bits(x), seed);
+}
 
 inline float to_unit_float(std::uint32_t bits) { return float(bits >> 8) * 0x1p-24f; }  // in [0, 1)
 
 // Cosine-weighted direction in the local frame (z along the normal) for u in [0,1)^2; z > 0.
+// Which of the disk's two wedge pairs a point falls in is a coin toss for the branch predictor, so
+// both are chosen by selects (the compiler's conditional moves), with the arithmetic of each as it
+// was: the same bits as branches would give.
 inline void concentric_cosine_direction(float u0, float u1, float& x, float& y, float& z) {
   const float a = 2.0f * u0 - 1.0f, b = 2.0f * u1 - 1.0f;
-  float r, phi;
-  if (a == 0.0f && b == 0.0f) {
-    r = 0.0f;
-    phi = 0.0f;
-  } else if (std::abs(a) > std::abs(b)) {
-    r = a;
-    phi = float(std::numbers::pi / 4) * (b / a);
-  } else {
-    r = b;
-    phi = float(std::numbers::pi / 2) - float(std::numbers::pi / 4) * (a / b);
-  }
+  const bool first_pair = std::abs(a) > std::abs(b);  // |a| > |b|: the wedges about the x axis
+  const float r = first_pair ? a : b, den = first_pair ? a : b, num = first_pair ? b : a;
+  const float ratio = den != 0.0f ? num / den : 0.0f;  // den = 0 only at the disk's centre (a = b = 0)
+  const float wedge = float(std::numbers::pi / 4) * ratio;
+  const float phi = den == 0.0f ? 0.0f : first_pair ? wedge : float(std::numbers::pi / 2) - wedge;
   x = r * std::cos(phi);
   y = r * std::sin(phi);
   z = std::sqrt(std::max(0.0f, 1.0f - x * x - y * y));

@@ -25,6 +25,8 @@ constexpr std::uint32_t kAdaptiveVersion = 1;
 // Hashed by entries of a nonzero scramble seed only ("SEED", then the seed): seed 0's key is the
 // one of every entry written before the seed existed, and no seed finds another seed's entry.
 constexpr std::uint32_t kScrambleSeedKeyTag = 0x44454553u;
+// Hashed by entries whose ground side takes fewer directions than the sky ("GRND", then how many).
+constexpr std::uint32_t kGroundDirectionsKeyTag = 0x444e5247u;
 
 // The project's content hash (common/content_hash.hpp), with the mesh's arrays in a fixed order.
 struct Hasher : ContentHash {
@@ -69,6 +71,11 @@ CacheKey view_factor_key(const geometry::Mesh& body, std::span<const geometry::M
   if (sampling.scramble_seed != 0) {
     h.value(kScrambleSeedKeyTag);
     h.value(sampling.scramble_seed);
+  }
+  // A ground side of all directions keeps the key of every earlier run.
+  if (const std::uint32_t ground = ground_directions_of(sampling); ground < std::uint32_t(std::max(sampling.directions, 1))) {
+    h.value(kGroundDirectionsKeyTag);
+    h.value(ground);
   }
   h.mesh(body);
   h.value(std::uint64_t(occluders.size()));

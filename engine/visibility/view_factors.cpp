@@ -53,23 +53,27 @@ struct StreamTracer {
   // rounds every vertex casts go in such streams, the adaptive rounds after the pilot one per vertex
   // batch (bench/bench_view_factor_casts.cpp, docs/performance.md "Hemisphere rays: streams,
   // packets or single rays").
-  void trace(std::size_t count) { rtcOccluded1M(scene, &context, rays.data(), unsigned(count), sizeof(RTCRay)); }
+  void trace(std::size_t count) {
+    if (count) rtcOccluded1M(scene, &context, rays.data(), unsigned(count), sizeof(RTCRay));
+  }
   bool blocked(std::size_t j) const { return rays[j].tfar == -kInf; }
 };
 
 // Traces vertices' directions into their tallies: one vertex's round, or the rounds of several together.
 class VertexSampler {
  public:
-  VertexSampler(RTCScene scene, const SobolTable& sobol)
-      : tracer_(scene, RTC_INTERSECT_CONTEXT_FLAG_INCOHERENT, kFixedStream), writer_(sobol), dir_z_(kFixedStream) {}
+  // `ground_end`: the descending directions of index >= ground_end are not cast (SkySampling::ground_directions).
+  VertexSampler(RTCScene scene, const SobolTable& sobol, std::uint32_t ground_end)
+      : tracer_(scene, RTC_INTERSECT_CONTEXT_FLAG_INCOHERENT, kFixedStream), writer_(sobol), dir_z_(kFixedStream),
+        ground_end_(ground_end) {}
 
   // The directions [first, last) of one vertex's sequence, one stream per batch of kStream.
   void trace(const HemisphereVertex& vertex, std::uint32_t first, std::uint32_t last, HemisphereTally& tally) {
     for (std::uint32_t i0 = first; i0 < last; i0 += kStream) {
       const std::uint32_t m = std::min<std::uint32_t>(kStream, last - i0);
-      writer_.write(vertex, i0, m, tracer_.rays.data(), dir_z_.data(), tally);
-      tracer_.trace(m);
-      count_outcomes(tracer_.rays.data(), dir_z_.data(), m, tally);
+      const std::uint32_t w = writer_.write(vertex, i0, m, tracer_.rays.data(), dir_z_.data(), tally, ground_end_);
+      tracer_.trace(w);
+      count_outcomes(tracer_.rays.data(), dir_z_.data(), w, tally);
     }
   }
 
@@ -102,15 +106,18 @@ class VertexSampler {
         for (std::uint32_t i0 = first; i0 < ends[r]; i0 += kStream) {
           const std::uint32_t m = std::min<std::uint32_t>(kStream, ends[r] - i0);
           if (used + m > kFixedStream) flush();
-          writer_.write(vertices[g], i0, m, &tracer_.rays[used], &dir_z_[used], written_[g]);
+          const std::uint32_t w =
+              writer_.write(vertices[g], i0, m, &tracer_.rays[used], &dir_z_[used], written_[g], ground_end_);
           const bool round_end = i0 + m == ends[r];
-          segments_.push_back({g, g * ends.size() + r, used, m, round_end});
-          used += m;
+          segments_.push_back({g, g * ends.size() + r, used, w, round_end});
+          used += w;
         }
         rounds[g * ends.size() + r] = written_[g];
       }
     }
-    if (used) flush();
+    // Segments, not rays: a vertex's last batches may write none (all descending past the ground's
+    // prefix) and still end its round.
+    if (!segments_.empty()) flush();
   }
 
  private:
@@ -124,6 +131,7 @@ class VertexSampler {
   std::vector<float> dir_z_;
   std::vector<Segment> segments_;
   std::vector<HemisphereTally> written_, counted_;  // per vertex of trace_rounds: the writer's sums, the count's
+  std::uint32_t ground_end_;
 };
 
 }  // namespace
@@ -141,10 +149,11 @@ ViewFactors compute_view_factors(RTCScene scene, const geometry::Mesh& mesh, con
   const bool adaptive = sampling.estimator == Estimator::adaptive;
   const double target = effective_target_error(sampling);
   const SobolTable sobol(count);
+  const std::uint32_t ground_end = ground_directions_of(sampling);
   const std::uint32_t salt = scramble_salt(sampling.scramble_seed);  // 0 for seed 0: the sampler's own scrambles
   std::atomic<std::uint64_t> total_cast{0};
   parallel_for(n, threads, 64, [&](std::size_t begin, std::size_t end) {
-    VertexSampler sampler(scene, sobol);
+    VertexSampler sampler(scene, sobol, ground_end);
     std::uint64_t local_cast = 0;
     auto store = [&](std::size_t v, const HemisphereTally& tally, const TangentFrame& frame) {
       const HemisphereEstimate e = estimate_of(tally, frame, split);
@@ -159,7 +168,10 @@ ViewFactors compute_view_factors(RTCScene scene, const geometry::Mesh& mesh, con
     // for several vertices together, as many as fill one stream.
     const std::vector<std::uint32_t> ends = refines ? std::vector<std::uint32_t>{pilot / 4, pilot / 2, pilot}
                                                     : std::vector<std::uint32_t>{count};
-    const std::size_t group = std::max<std::size_t>(1, kFixedStream / ends.back());
+    // About half of the directions past the ground's prefix descend and are not cast: a group of
+    // vertices is sized by the rays they cast, not by their directions, to fill the stream.
+    const std::uint32_t rays_expected = std::min(ends.back(), ground_end) + (ends.back() - std::min(ends.back(), ground_end)) / 2;
+    const std::size_t group = std::max<std::size_t>(1, kFixedStream / rays_expected);
     // Rounds of doubling length from a quarter of the pilot; each round's change is the
     // difference between the F_sky estimate of all rays so far and that of the first half (the
     // target is on F_sky; the moment comes from the same rising rays; F_gnd takes what it gets).

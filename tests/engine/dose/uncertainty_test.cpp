@@ -132,6 +132,13 @@ TEST(DoseUncertainty, MeasuredFiguresOfResolutionDirectionsAndBearings) {
   EXPECT_NEAR(view_factor_sampling_pct(256), 0.174, 0.002);
   EXPECT_GT(view_factor_sampling_pct(128), 12.3 / 128);  // never below the parametric body's 1/N law
   EXPECT_EQ(view_factor_sampling_pct(0), 100.0);
+  // A ground side on all directions is the measured law; on fewer it adds the ground's extra
+  // variance weighted by albedo / 0.55: grass at N/8 about +3 %, snow at N/8 about 3 times.
+  EXPECT_DOUBLE_EQ(view_factor_sampling_pct(256, 256, 0.03), view_factor_sampling_pct(256));
+  EXPECT_DOUBLE_EQ(view_factor_sampling_pct(256, 0, 0.8), view_factor_sampling_pct(256));
+  EXPECT_NEAR(view_factor_sampling_pct(512, 64, 0.03) / view_factor_sampling_pct(512), 1.032, 0.003);
+  EXPECT_GT(view_factor_sampling_pct(512, 64, 0.8) / view_factor_sampling_pct(512), 2.5);
+  EXPECT_EQ(view_factor_sampling_pct(0, 16, 0.03), 100.0);
   EXPECT_DOUBLE_EQ(bearing_sampling_pct(16), 0.020);
   EXPECT_DOUBLE_EQ(bearing_sampling_pct(4), 0.040);
   EXPECT_EQ(bearing_sampling_pct(0), 0.0);

@@ -180,6 +180,11 @@ TEST(ViewFactorCache, EveryInputChangesTheKey) {
   // The fixed estimator's key is the one before the adaptive estimator (entries written then are fixed).
   EXPECT_EQ(view_factor_key(body, with_hat, SkySampling{Estimator::fixed, 256, 0.0}), base);
   EXPECT_EQ(view_factor_key(body, with_hat, SkySampling{Estimator::fixed, 256, 0.5}), base) << "fixed ignores the target";
+  // The ground side: on fewer directions another key; on all of them (0, or as many or more) the old one.
+  expect_new(view_factor_key(body, with_hat, SkySampling{Estimator::fixed, 256, 0.0, 0, 32}), "a ground side of 32");
+  expect_new(view_factor_key(body, with_hat, SkySampling{Estimator::fixed, 256, 0.0, 0, 64}), "a ground side of 64");
+  EXPECT_EQ(view_factor_key(body, with_hat, SkySampling{Estimator::fixed, 256, 0.0, 0, 256}), base);
+  EXPECT_EQ(view_factor_key(body, with_hat, SkySampling{Estimator::fixed, 256, 0.0, 0, 4096}), base);
   Mesh body_elsewhere = body;
   body_elsewhere.frame_origin_m[0] = 1000.0;  // the same local positions in another place
   expect_new(key_of(body_elsewhere, {&hat}), "the body's frame origin moved");
