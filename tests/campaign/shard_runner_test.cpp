@@ -68,7 +68,8 @@ TEST_F(RunShard, ResultsAreInPlaceWithTheHashAndEqualTheExposeJobByHand) {
   auto options = shard_expose_options(campaign_, manifest_.shards[1], (dir_ / "by_hand").string());
   ASSERT_TRUE(options) << options.message();
   cli::ExposeDependencies deps;
-  deps.bodies = exposure::mannequin_body_provider(campaign_.engine.body).value();
+  // The body as `uvdose expose` builds it: its ground side sized by the run's albedo.
+  deps.bodies = exposure::mannequin_body_provider(cli::body_for_run(*options, campaign_.engine.body, 0)).value();
   std::ostringstream out, err;
   ASSERT_EQ(cli::run_expose(*options, deps, out, err), 0) << err.str();
   for (const char* f : {"yearly_zone_doses.csv", "monthly_zone_doses.csv", "daily_zone_doses.csv", "yearly_zone_doses.json"})

@@ -172,7 +172,10 @@ TEST(DaemonConfigValidation, AReloadNamesTheKeysThatNeedARestart) {
   auto a = with_tables("[http]\nport = 8080\ntoken = \"0123456789abcdef\"\n");
   auto b = with_tables("[http]\nport = 8081\ntoken = \"fedcba9876543210\"\n[engine]\nresolution = \"medium\"\n[sky]\nalbedo = 0.1\n");
   ASSERT_TRUE(a && b);
-  EXPECT_EQ(keys_needing_restart(*a, *b), (std::vector<std::string>{"[http] port", "[engine] resolution"}));
+  // albedo 0.1 is applied, but it would give the body's view factors another ground side (1/4 of the
+  // directions against grass's 1/8), and the body is built once: that is named too.
+  EXPECT_EQ(keys_needing_restart(*a, *b), (std::vector<std::string>{"[http] port", "[engine] resolution",
+                                                                     "[engine] ground_directions (or the albedo that sizes it)"}));
   EXPECT_TRUE(keys_needing_restart(*a, *a).empty());
   auto token_only = with_tables("[http]\nport = 8080\ntoken = \"fedcba9876543210\"\n");
   ASSERT_TRUE(token_only);
@@ -184,8 +187,11 @@ TEST(DaemonConfigValidation, AReloadKeepsTheRestartKeysAndAppliesTheRest) {
   auto running = with_tables("[http]\nport = 8080\ntoken = \"0123456789abcdef\"\n");
   auto next = with_tables("[http]\nport = 8081\ntoken = \"fedcba9876543210\"\n[engine]\nresolution = \"medium\"\n[sky]\nalbedo = 0.1\n");
   ASSERT_TRUE(running && next);
-  EXPECT_EQ(keep_restart_keys(*running, *next), (std::vector<std::string>{"[http] port", "[engine] resolution"}));
+  EXPECT_EQ(keep_restart_keys(*running, *next), (std::vector<std::string>{"[http] port", "[engine] resolution",
+                                                                         "[engine] ground_directions (or the albedo that sizes it)"}));
   EXPECT_EQ(next->http.port, 8080);
+  EXPECT_EQ(next->engine.ground_directions_used, running->engine.ground_directions_used);
+  EXPECT_EQ(running->engine.ground_directions_used, 32);  // grass, 256 directions: 1/8
   EXPECT_EQ(next->engine.resolution, running->engine.resolution);
   EXPECT_EQ(next->http.token, "fedcba9876543210");
   EXPECT_DOUBLE_EQ(next->sky.albedo, 0.1);
