@@ -1,6 +1,7 @@
 // `uvdose compare-vernez`: the built-in body's sky per anatomical site against Vernez et al. 2015's
 // % of sky visible, per posture, as the Markdown tables of docs/body.md: the fraction of the sky
-// hemisphere's solid angle a site sees (like with like) and its cosine-weighted F_sky.
+// hemisphere's solid angle a site sees (like with like) and its cosine-weighted F_sky, each site
+// read by a dosimeter badge at its landmark (the default) and as the mean over its whole zones.
 #include <cmath>
 #include <iostream>
 #include <numbers>
@@ -23,11 +24,14 @@ namespace {
 struct CompareVernezOptions {
   std::string resolution = "full", cache_dir;
   int directions = 1024, threads = 0, sky_directions = 4096;
+  double badge_radius_cm = 100.0 * vernez::kBadgeRadius_m;
   std::vector<std::string> choices;
 };
 
-struct SiteSums {
-  vernez::ZoneSums f_sky, sky_fraction;
+// One posture's per-vertex measures (indexed like every posture of the body) and their zone sums.
+struct PostureSky {
+  std::vector<double> f_sky, sky_fraction;
+  vernez::ZoneSums f_sky_zones, sky_fraction_zones;
 };
 
 // The fraction of the sky hemisphere's solid angle each vertex sees (its tangent plane and the body
@@ -59,13 +63,18 @@ Result<std::vector<double>> sky_fraction(const geometry::Mesh& body, const std::
   return sum;
 }
 
-// The per-zone sums of the MakeHuman body in a posture on its support.
-Result<SiteSums> zone_sums(const CompareVernezOptions& o, const vernez::Column& column) {
+exposure::MannequinBodySettings body_settings(const CompareVernezOptions& o, bool rest_pose) {
   exposure::MannequinBodySettings body;
   body.body = geometry::BodyKind::makehuman;
   body.resolution = o.resolution;
   body.visibility.threads = o.threads;
-  auto mesh = exposure::built_in_body_mesh(body, column.posture);
+  body.rest_pose = rest_pose;
+  return body;
+}
+
+// The MakeHuman body in a posture on its support: per-vertex F_sky and sky fraction, and their zone sums.
+Result<PostureSky> posture_sky(const CompareVernezOptions& o, const vernez::Column& column) {
+  auto mesh = exposure::built_in_body_mesh(body_settings(o, false), column.posture);
   if (!mesh) return mesh.error();
   exposure::VisibilityOptions vo;
   vo.directions = o.directions;
@@ -86,21 +95,42 @@ Result<SiteSums> zone_sums(const CompareVernezOptions& o, const vernez::Column& 
   auto pb = exposure::PosedBody::build(std::move(*mesh), occluders, vo);
   if (!pb) return pb.error();
   const auto& m = (*pb)->mesh();
-  SiteSums sums;
+  PostureSky sky;
+  sky.f_sky.assign((*pb)->f_sky().begin(), (*pb)->f_sky().end());
+  sky.sky_fraction = std::move(*fraction);
   for (std::size_t i = 0; i < m.vertex_count(); ++i) {
     const auto& name = m.zone_names[m.vertex_zone[i]];
     const double a = m.vertex_area_m2[i];
-    auto& f = sums.f_sky[name];
-    f.area_m2 += a, f.value_area_m2 += a * (*pb)->f_sky()[i];
-    auto& g = sums.sky_fraction[name];
-    g.area_m2 += a, g.value_area_m2 += a * (*fraction)[i];
+    auto& f = sky.f_sky_zones[name];
+    f.area_m2 += a, f.value_area_m2 += a * sky.f_sky[i];
+    auto& g = sky.sky_fraction_zones[name];
+    g.area_m2 += a, g.value_area_m2 += a * sky.sky_fraction[i];
   }
-  return sums;
+  return sky;
 }
 
-// One Markdown table of the sites against the published values, for one measure.
-std::string table(const std::vector<vernez::Column>& columns, const std::vector<vernez::ColumnResult>& results) {
-  std::string out = "| site | uvdose zones |", rule = "|---|---|";
+// Where each dosimeter sits on the rest body, and how much skin its badge holds.
+std::string placement_table(const geometry::Mesh& rest, const std::vector<vernez::Dosimeter>& dosimeters) {
+  std::string out =
+      "| site | dosimeter | rule | zone | landmark x, y, z (m) | badge vertices | badge area (cm2) |\n"
+      "|---|---|---|---|---|---|---|\n";
+  const auto sites = vernez::sites();
+  const auto rules = vernez::placements();
+  for (const auto& d : dosimeters) {
+    const auto& r = rules[d.site];
+    const auto& p = rest.positions_m[d.landmark];
+    out += fmt::format("| {} | {} | {}{} | `{}` | {:.3f}, {:.3f}, {:.3f} | {} | {:.1f} |\n", sites[d.site].name, r.where,
+                       vernez::landmark_name(r.landmark), r.midline ? ", midline" : "", d.zone, p[0], p[1], p[2],
+                       d.badge.vertices.size(), 1e4 * d.badge.area_m2);
+  }
+  return out;
+}
+
+// One Markdown table of the sites against the published values, for one measure; its second column
+// says how each site was read (its dosimeter, or its zones).
+std::string table(const std::vector<vernez::Column>& columns, const std::vector<vernez::ColumnResult>& results,
+                  bool by_dosimeter) {
+  std::string out = by_dosimeter ? "| site | dosimeter |" : "| site | uvdose zones |", rule = "|---|---|";
   for (const auto& c : columns) {
     out += fmt::format(" {} (`{}`{}) uvdose | published | diff |", c.name, c.posture, c.support == "none" ? "" : ", " + c.support);
     rule += "---|---|---|";
@@ -108,9 +138,11 @@ std::string table(const std::vector<vernez::Column>& columns, const std::vector<
   out += "\n" + rule + "\n";
   const auto sites = vernez::sites();
   for (std::size_t s = 0; s < sites.size(); ++s) {
-    std::string zones;
-    for (auto z : sites[s].zones) zones += fmt::format("{}`{}`", zones.empty() ? "" : ", ", z);
-    out += fmt::format("| {}{} | {} |", sites[s].name, vernez::is_duplicated_row(s) ? " (*)" : "", zones);
+    std::string how;
+    if (by_dosimeter) how = std::string(vernez::placements()[s].where);
+    for (auto z : sites[s].zones)
+      if (!by_dosimeter) how += fmt::format("{}`{}`", how.empty() ? "" : ", ", z);
+    out += fmt::format("| {}{} | {} |", sites[s].name, vernez::is_duplicated_row(s) ? " (*)" : "", how);
     for (const auto& r : results)
       out += fmt::format(" {:.1f} | {:.1f} | {:+.1f} |", r.uvdose_pct[s], r.published_pct[s], r.uvdose_pct[s] - r.published_pct[s]);
     out += "\n";
@@ -122,6 +154,20 @@ std::string table(const std::vector<vernez::Column>& columns, const std::vector<
   return out + "\n";
 }
 
+// The mean absolute differences per column, for each way of reading the sites and each measure.
+std::string mad_table(const std::vector<vernez::Column>& columns,
+                      const std::vector<std::pair<std::string, const std::vector<vernez::ColumnResult>*>>& rows) {
+  std::string out = "| sites read by, measure |", rule = "|---|";
+  for (const auto& c : columns) out += fmt::format(" {} (`{}`) |", c.name, c.posture), rule += "---|";
+  out += "\n" + rule + "\n";
+  for (const auto& [label, results] : rows) {
+    out += fmt::format("| {} |", label);
+    for (const auto& r : *results) out += fmt::format(" {:.1f} / {:.1f} |", r.mad_all, r.mad_without_dup);
+    out += "\n";
+  }
+  return out;
+}
+
 int run_compare_vernez(const CompareVernezOptions& o) {
   auto fail = [](const std::string& m) { return std::cerr << "uvdose compare-vernez: " << m << "\n", 1; };
   auto columns = vernez::default_columns();
@@ -130,21 +176,53 @@ int run_compare_vernez(const CompareVernezOptions& o) {
     if (!choice) return fail("--choice " + choice.message());
     columns[choice->first] = choice->second;
   }
-  std::vector<vernez::ColumnResult> by_fraction, by_f_sky;
+  // The dosimeters are placed once, on the rest pose: every posture shares its vertices, so each
+  // badge reads the same skin in every column.
+  auto rest = exposure::built_in_body_mesh(body_settings(o, true), "standing");
+  if (!rest) return fail("rest pose: " + rest.message());
+  auto dosimeters = vernez::place_dosimeters(*rest, o.badge_radius_cm / 100.0);
+  if (!dosimeters) return fail(dosimeters.message());
+  std::vector<vernez::ColumnResult> zone_fraction, zone_f_sky, badge_fraction, badge_f_sky;
   for (std::size_t c = 0; c < columns.size(); ++c) {
-    auto sums = zone_sums(o, columns[c]);
-    if (!sums) return fail(fmt::format("{} ({}): {}", columns[c].name, columns[c].posture, sums.message()));
-    auto a = vernez::compare_column(c, sums->sky_fraction), b = vernez::compare_column(c, sums->f_sky);
-    if (!a) return fail(a.message());
-    if (!b) return fail(b.message());
-    by_fraction.push_back(std::move(*a)), by_f_sky.push_back(std::move(*b));
+    auto sky = posture_sky(o, columns[c]);
+    if (!sky) return fail(fmt::format("{} ({}): {}", columns[c].name, columns[c].posture, sky.message()));
+    if (sky->f_sky.size() != rest->vertex_count())
+      return fail(fmt::format("{}: {} vertices, the rest pose {}", columns[c].posture, sky->f_sky.size(), rest->vertex_count()));
+    auto fraction_sites = vernez::site_readings(*dosimeters, sky->sky_fraction);
+    auto f_sky_sites = vernez::site_readings(*dosimeters, sky->f_sky);
+    if (!fraction_sites) return fail(fraction_sites.message());
+    if (!f_sky_sites) return fail(f_sky_sites.message());
+    std::string error;
+    auto keep = [&error](std::vector<vernez::ColumnResult>& out, Result<vernez::ColumnResult> r) {
+      if (r) out.push_back(std::move(*r));
+      else if (error.empty()) error = r.message();
+    };
+    keep(zone_fraction, vernez::compare_column(c, sky->sky_fraction_zones));
+    keep(zone_f_sky, vernez::compare_column(c, sky->f_sky_zones));
+    keep(badge_fraction, vernez::compare_values(c, *fraction_sites));
+    keep(badge_f_sky, vernez::compare_values(c, *f_sky_sites));
+    if (!error.empty()) return fail(error);
   }
-  std::cout << fmt::format("Sky fraction (solid angle of the sky hemisphere seen, {} directions), against Vis:\n\n", o.sky_directions)
-            << table(columns, by_fraction)
-            << fmt::format("\nF_sky (cosine-weighted, {} directions per vertex), against Vis:\n\n", o.directions)
-            << table(columns, by_f_sky)
-            << fmt::format("\n(*) repeats Upper back value for value in the source. uvdose: 100 x the area-weighted mean "
-                           "over the site's zones, MakeHuman body at resolution {}.\n", o.resolution);
+  const auto fraction_head = fmt::format("sky fraction (solid angle of the sky hemisphere seen, {} directions)", o.sky_directions);
+  const auto f_sky_head = fmt::format("F_sky (cosine-weighted, {} directions per vertex)", o.directions);
+  std::cout << fmt::format("Dosimeters: a badge of radius {:.1f} cm (the skin within it on the landmark's side) at "
+                           "each site's landmark, placed on the rest pose:\n\n", o.badge_radius_cm)
+            << placement_table(*rest, *dosimeters)
+            << "\nSites read by dosimeter (the mean of a paired site's two), " << fraction_head << ", against Vis:\n\n"
+            << table(columns, badge_fraction, true)
+            << "\nSites read by dosimeter, " << f_sky_head << ", against Vis:\n\n"
+            << table(columns, badge_f_sky, true)
+            << "\nSites read as the area-weighted mean over their zones, " << fraction_head << ", against Vis:\n\n"
+            << table(columns, zone_fraction, false)
+            << "\nSites read as zone means, " << f_sky_head << ", against Vis:\n\n"
+            << table(columns, zone_f_sky, false)
+            << "\nMean absolute difference per posture, in points (13 sites / without (*)):\n\n"
+            << mad_table(columns, {{"dosimeters, sky fraction", &badge_fraction},
+                                   {"zone means, sky fraction", &zone_fraction},
+                                   {"dosimeters, F_sky", &badge_f_sky},
+                                   {"zone means, F_sky", &zone_f_sky}})
+            << fmt::format("\n(*) repeats Upper back value for value in the source. uvdose: 100 x the measure, MakeHuman "
+                           "body at resolution {}.\n", o.resolution);
   return std::cout.good() ? 0 : 1;
 }
 
@@ -163,6 +241,10 @@ void register_compare_vernez(CLI::App& app, Runner& run) {
       ->check(finite_in(16, 1 << 20))
       ->capture_default_str();
   sub->add_option("--threads", opt->threads, "threads (0: all)")->check(finite_in(0, 4096))->capture_default_str();
+  sub->add_option("--badge-radius-cm", opt->badge_radius_cm,
+                  "radius of each site's dosimeter badge around its landmark, on the rest pose")
+      ->check(finite_in(0.1, 50))
+      ->capture_default_str();
   sub->add_option("--cache-dir", opt->cache_dir, "on-disk view-factor cache");
   sub->add_option("--choice", opt->choices,
                   "COLUMN=POSTURE[:SUPPORT]: compare this posture for a column (repeatable; e.g. Seated=sitting:chair)");
