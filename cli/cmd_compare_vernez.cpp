@@ -63,6 +63,7 @@ Result<std::vector<double>> sky_fraction(const geometry::Mesh& body, const std::
   return sum;
 }
 
+// The MakeHuman body the comparison reads: in a posture, or in the rest pose the dosimeters are placed on.
 exposure::MannequinBodySettings body_settings(const CompareVernezOptions& o, bool rest_pose) {
   exposure::MannequinBodySettings body;
   body.body = geometry::BodyKind::makehuman;
@@ -231,8 +232,9 @@ int run_compare_vernez(const CompareVernezOptions& o) {
 void register_compare_vernez(CLI::App& app, Runner& run) {
   auto opt = std::make_shared<CompareVernezOptions>();
   auto* sub = app.add_subcommand("compare-vernez",
-                                 "the built-in body's sky view factor per anatomical site against Vernez et al. 2015, "
-                                 "Table S1 (% of sky visible), per posture (Markdown)");
+                                 "the built-in body's sky view factor per anatomical site (a dosimeter badge at each site's "
+                                 "landmark, and the mean over its zones) against Vernez et al. 2015, Table S1 (% of sky "
+                                 "visible), per posture (Markdown)");
   sub->add_option("--resolution", opt->resolution, "MakeHuman body resolution")->capture_default_str();
   sub->add_option("--directions", opt->directions, "cosine-weighted directions per vertex")
       ->check(finite_in(1, 1 << 20))

@@ -38,9 +38,10 @@ const std::vector<Site> kSites = {
     {"Lower back", {"lower_back"}, "the lumbar back (python-TAMER: low back)"},
 };
 
-// Where each site's dosimeter is worn, decided from anatomy and the field studies before any
-// comparison was run (docs/body.md, "Sites as dosimeter positions"): the zone stays the site's
-// zone of kSites, the rule says which point of it a badge is pinned on.
+// Where each site's dosimeter is worn, decided from anatomy and python-TAMER's dosimeter names
+// before the comparison was first run with them, and not changed after (docs/body.md, "Sites as
+// dosimeter positions"): the zone is one of the site's zones of kSites, the rule says which point
+// of it a badge is pinned on.
 const std::vector<Placement> kPlacements = {
     {"Face", {"forehead"}, Landmark::centre, true, "middle of the forehead",
      "python-TAMER reads a forehead dosimeter as Face, and the forehead is where the studies wear the face's "

@@ -65,7 +65,7 @@ Result<ColumnResult> compare_values(std::size_t column, const std::vector<double
 // --- Sites as dosimeter positions ---------------------------------------------------------------
 // A dosimeter is a badge a few cm across worn at one point of a site, not the mean of a whole zone.
 // Each site's point is a landmark vertex picked on the rest-pose body by a rule below, decided from
-// anatomy and where the field studies wear their dosimeters (docs/body.md), and the badge is the
+// anatomy and python-TAMER's names for the dosimeters of each site (docs/body.md), and the badge is the
 // skin within kBadgeRadius_m of it, chosen once in the rest pose so that every posture reads the
 // same skin.
 
@@ -91,9 +91,9 @@ struct Placement {
 // The 13 rules, in sites()' order.
 std::span<const Placement> placements();
 
-// The badge's radius: a disc 5 cm across, the size of the personal dosimeters the studies wear
-// (polysulphone badges in their holders, electronic dosimeters: a few cm), and so wider than one
-// vertex's normal (the full body's quads are 1-3 cm on the trunk and limbs).
+// The badge's radius: a disc 5 cm across, the order of a personal dosimeter's size (polysulphone
+// badges in their holders, electronic dosimeters: a few cm), and so wider than one vertex's normal
+// (the full body's quads are 1-3 cm on the trunk and limbs).
 inline constexpr double kBadgeRadius_m = 0.025;
 // The midline: the MakeHuman mesh is mirror-symmetric about x = 0 with its seam vertices on it; 1 cm
 // also keeps a decimated body's near-midline vertices.
