@@ -5,6 +5,8 @@
 
 #include <cmath>
 #include <cstdint>
+#include <memory>
+#include <numbers>
 #include <vector>
 
 #include "engine/visibility/embree_scene.hpp"
@@ -92,6 +94,41 @@ TEST(GroundDirections, AVertexWhoseLastBatchesCastNothingKeepsItsCounts) {
   }
   EXPECT_GE(cast, 1024u * sc.mesh.vertex_count());
   EXPECT_LT(cast, 1100u * sc.mesh.vertex_count());  // past the prefix, only a grazing ray may rise
+}
+
+// The oracles on the ground side's prefix, at the tolerance of its M rays (visibility_test.cpp's
+// 6-sigma bound of a binomial fraction, with Sobol's excess).
+double tolerance(double p, int n) { return 6.0 * std::sqrt(std::numbers::e * std::max(p * (1 - p), 1.0 / n) / n); }
+
+// The pit turned over: a tiny plate facing down at the top of an open tube of radius R and height
+// H standing on the ground sees the ground's disc at the tube's foot, F_gnd = R^2 / (R^2 + H^2),
+// and the tube's inside elsewhere.
+TEST(GroundDirections, ThePlateOverATubeSeesTheDiscOfGroundAtItsFoot) {
+  const double r = 1.0, h = 1.5;
+  const Mesh wall = gt::tube(r, 0.0, h, 256, 4, true);
+  Scene sc(gt::tilted_plane(0.002, 2, 180, {0, 0, h - 1e-3}));
+  std::vector<const Mesh*> meshes{&wall};
+  sc.scene = RayScene::build(sc.device, meshes).value();  // only the tube is in the way
+  const int n = 8192, m = 1024;
+  const ViewFactors vf = sc.run(n, m);
+  const double expected = r * r / (r * r + (h - 1e-3) * (h - 1e-3));
+  for (std::size_t i = 0; i < sc.mesh.vertex_count(); ++i) {
+    EXPECT_NEAR(vf.f_gnd[i], expected, tolerance(expected, m)) << i;
+    EXPECT_LT(vf.f_sky[i], 1e-4) << i;
+  }
+}
+
+// Convex meshes block none of their own rays: both sides are the tilted plane's exactly, whatever M.
+TEST(GroundDirections, ConvexMeshesKeepTheTiltedPlaneFormula) {
+  for (const Mesh& mesh : {gt::icosphere(3, 0.5, {0, 0, 1}), gt::cube(0.8, 6, {-0.4, -0.4, 0.3})}) {
+    const Scene sc(mesh);
+    const ViewFactors vf = sc.run(512, 32);
+    for (std::size_t i = 0; i < sc.mesh.vertex_count(); ++i) {
+      const double sky = (1 + sc.mesh.normals[i][2]) / 2;
+      ASSERT_NEAR(vf.f_sky[i], sky, 1e-6) << "vertex " << i;
+      ASSERT_NEAR(vf.f_gnd[i], 1 - sky, 1e-6) << "vertex " << i;
+    }
+  }
 }
 
 TEST(GroundDirections, TheRuleGivesTheGroundSideItsShareOfTheDoseError) {
