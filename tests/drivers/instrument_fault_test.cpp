@@ -374,8 +374,10 @@ class ExceptionPeer {
         if (length < 2 || length > sizeof pdu + 1 || !read_exact(c, pdu, length - 1)) break;
         // Same transaction id, protocol 0, 3 bytes after the length: unit, function | 0x80, code.
         const std::uint8_t answer[9] = {mbap[0], mbap[1], 0, 0, 0, 3, mbap[6], static_cast<std::uint8_t>(pdu[0] | 0x80), code_};
-        if (!sim::write_all(c, answer, sizeof answer)) break;
+        // Counted before it is sent: a client that has read it must find it counted (counted after,
+        // the test's last check raced the server's thread and lost under load).
         ++answers_;
+        if (!sim::write_all(c, answer, sizeof answer)) break;
       }
       ::close(c);
     }
