@@ -5,8 +5,10 @@
 #include <signal.h>
 #include <spdlog/sinks/stdout_color_sinks.h>
 #include <spdlog/sinks/systemd_sink.h>
+#include <fmt/format.h>
 #include <spdlog/spdlog.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <nlohmann/json.hpp>
 #include <iostream>
@@ -129,6 +131,12 @@ int run(const Options& opt) {
   }
 
   const exposure::MannequinBodySettings body = config::body_settings(*config);
+  // What the view factors cost and how exact each side is follows from these two (docs/configuration.md).
+  spdlog::info("view factors: {} directions per vertex, the ground side on {} of them ({})", body.visibility.directions,
+               body.visibility.ground_directions > 0 ? std::min(body.visibility.ground_directions, body.visibility.directions)
+                                                     : body.visibility.directions,
+               config->engine.ground_directions > 0 ? std::string("[engine] ground_directions")
+                                                    : fmt::format("from the largest albedo, {}", config->engine.ground_albedo));
   auto provider = exposure::mannequin_body_provider(body);
   if (!provider) {
     spdlog::error("{}", provider.message());
