@@ -208,7 +208,8 @@ int run(const Options& opt) {
                     s.minute->uvi.value_or(0.0), s.profiles.size(), static_cast<unsigned long long>(s.alerts_total));
       notifier.status(status);
     }
-    if (until && UtcMillis(std::chrono::seconds(s.minute->minute_utc_s + 60)) >= *until) stop.request();
+    // An iteration without a minute (none due yet) has nothing to compare with --until.
+    if (until && s.minute && UtcMillis(std::chrono::seconds(s.minute->minute_utc_s + 60)) >= *until) stop.request();
   };
 
   const std::string config_path = opt.config_path;
@@ -244,6 +245,8 @@ int run(const Options& opt) {
         notifier.ready("reloaded");
         continue;
       }
+      // The main thread's wake-up after --until (or a signal once stopping) is no news: the loop is done.
+      if (stop.requested()) return;
       spdlog::info("signal {}: finishing the minute in flight", sig);
       stop.request();
       return;
