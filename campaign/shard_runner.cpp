@@ -124,7 +124,6 @@ Result<cli::ExposeOptions> shard_expose_options(const Campaign& c, const Shard& 
   o.diffuse_fraction = station->diffuse_fraction;
   o.zones = c.engine.zones;
   o.direct_table_step_deg = c.engine.direct_table_step_deg;
-  (void)cli::body_for_run(o, c.engine.body, c.engine.ground_directions);  // the budget's body figures
   o.sky_model = c.engine.sky_model;
   return o;
 }
@@ -187,6 +186,8 @@ int run_shard(const Manifest& m, int index, const std::string& runner, std::ostr
   const std::string temp = unique_temporary_name(paths.dir);  // starts with paths.temp_prefix
   auto options = shard_expose_options(*campaign, shard, temp);
   if (!options) return record_failure(options.message());
+  // The body as `uvdose expose` builds it (its ground side sized by the shard's albedo), and the
+  // budget's figures of it: the one place that loads the profile for that.
   auto provider = exposure::mannequin_body_provider(cli::body_for_run(*options, campaign->engine.body, campaign->engine.ground_directions));
   if (!provider) return record_failure(provider.message());
   cli::ExposeDependencies deps;

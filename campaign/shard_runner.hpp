@@ -20,7 +20,8 @@ namespace uvdose::campaign {
 Result<int> shard_index(const std::optional<std::string>& index_argument, const char* slurm_array_task_id,
                         std::size_t shard_count, const std::string& manifest_path);
 
-// The options of `uvdose expose` that compute `shard` into `out_dir`.
+// The options of `uvdose expose` that compute `shard` into `out_dir`. The body, and the budget's
+// figures of it, come from cli::body_for_run(options, campaign.engine.body, ...), as run_shard does.
 Result<cli::ExposeOptions> shard_expose_options(const Campaign& campaign, const Shard& shard, const std::string& out_dir);
 
 // Runs shard `index` of `manifest`; `runner` ("slurm", "local", "cli") goes to the run record.
